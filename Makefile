@@ -1,0 +1,91 @@
+# avanet — build, test and run. `make run` and `make test` install what is missing
+# (Debian packages, as root) before they build; see scripts/deps.sh.
+
+PKGS    := libmicrohttpd libcjson sqlite3 gsl libcrypto
+BUILD   ?= build
+CC      ?= gcc
+OPT     ?= -O2
+SAN     ?=
+CFLAGS  ?= $(OPT) -g
+CFLAGS  += -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror -Iinclude $(SAN)
+PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
+PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+LDLIBS  += $(PKG_LIBS) -lpthread -lm
+LDFLAGS += $(SAN)
+
+# Layers: the physics library (no I/O), JSON in and out above it, the programs on top.
+CORE_SRC := $(wildcard src/core/*.c)
+IO_SRC   := $(wildcard src/io/*.c)
+APP_SRC  := $(wildcard src/app/*.c)
+CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/%.o)
+IO_OBJ   := $(IO_SRC:%.c=$(BUILD)/%.o)
+APP_OBJ  := $(APP_SRC:%.c=$(BUILD)/%.o)
+LIBCORE  := $(BUILD)/libavanet_core.a
+LIBIO    := $(BUILD)/libavanet_io.a
+LIBAPP   := $(BUILD)/libavanet_app.a
+BIN      := $(BUILD)/avanet
+
+UNIT_SRC := $(wildcard tests/unit/test_*.c)
+UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
+
+.PHONY: all deps build test check unit integration run format format-check bench clean
+.DEFAULT_GOAL := all
+
+all: $(BIN)
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -MMD -MP -c $< -o $@
+
+$(LIBCORE): $(CORE_OBJ)
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
+$(LIBIO): $(IO_OBJ)
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
+# main.c is not in the app library, so tests can link the commands and the server.
+$(LIBAPP): $(filter-out $(BUILD)/src/app/main.o,$(APP_OBJ))
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
+
+$(BIN): $(BUILD)/src/app/main.o $(LIBAPP) $(LIBIO) $(LIBCORE)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/tests/%: tests/unit/%.c $(LIBAPP) $(LIBIO) $(LIBCORE)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/unit -o $@ $< $(LIBAPP) $(LIBIO) $(LIBCORE) \
+	  $(LDFLAGS) $(LDLIBS) -lcmocka
+
+deps:
+	@sh scripts/deps.sh
+
+build: deps
+	@$(MAKE) --no-print-directory all
+
+# The README's test command: installs, builds, runs every test.
+test: deps
+	@$(MAKE) --no-print-directory check
+
+check: $(BIN) $(UNIT_BIN) format-check
+	@sh tests/run.sh $(BUILD)
+
+unit: $(UNIT_BIN)
+	@sh tests/run.sh $(BUILD) unit
+
+run: deps
+	@$(MAKE) --no-print-directory all
+	$(BIN) serve --listen 127.0.0.1 --port 8080 --db avanet.db --web web
+
+format:
+	clang-format -i $(wildcard src/*/*.c src/*/*.h include/avanet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
+
+format-check:
+	@clang-format --dry-run -Werror $(wildcard src/*/*.c src/*/*.h include/avanet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
+	@echo "format: clean"
+
+clean:
+	rm -rf $(BUILD)
+
+# Each area adds its own targets (benchmarks, sanitizers, web assets) in mk/.
+-include $(wildcard mk/*.mk)
+-include $(CORE_OBJ:.o=.d) $(IO_OBJ:.o=.d) $(APP_OBJ:.o=.d)

@@ -1,0 +1,22 @@
+/*
+ * commands.h — the sub-commands of build/avanet (API.md "Command line").
+ * Each returns the process exit code: 0 success, 1 unstable scene, 2 bad input,
+ * 3 internal or I/O error.
+ */
+#ifndef AVANET_COMMANDS_H
+#define AVANET_COMMANDS_H
+
+enum { AV_EXIT_OK = 0, AV_EXIT_UNSTABLE = 1, AV_EXIT_INPUT = 2, AV_EXIT_INTERNAL = 3 };
+
+int av_cmd_run(int argc, char **argv);
+int av_cmd_validate(int argc, char **argv);
+int av_cmd_material(int argc, char **argv);
+int av_cmd_serve(int argc, char **argv);
+
+/**
+ * Read a whole file (or "-" for standard input) into a NUL-terminated buffer the caller
+ * frees. Returns NULL and sets *len = 0 on error (errno kept).
+ */
+char *av_read_file(const char *path, size_t *len);
+
+#endif
