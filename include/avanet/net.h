@@ -1,0 +1,66 @@
+/*
+ * net.h — the discrete cable net (Nicot et al., Part I, section 3.2.3 and 3.3.2;
+ * DESIGN.md section 4): triangular panels, their regular subdivision, tension-only
+ * wires (54), the initial bulge, node masses and gravity (53).
+ *
+ * Coordinates: x1 down the fall line, x2 across the slope, x3 normal to the ground (m).
+ * The net stands at x1 = L (the front of the snowpack) and bulges downstream.
+ */
+#ifndef AVANET_NET_H
+#define AVANET_NET_H
+
+#include "avanet/scene.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define AV_STEEL_DENSITY_KG_M3 7850.0
+#define AV_G_M_S2 9.81
+
+typedef struct av_net {
+    int n_nodes;
+    double (*x0)[3];      /**< initial (unstressed) positions, m */
+    double *mass_kg;      /**< node mass */
+    unsigned char *fixed; /**< 1 for a panel vertex (pole head or anchor) */
+    int n_wires;
+    int (*wire)[2];     /**< node indices */
+    double *l0_m;       /**< rest length = initial length */
+    double *es_n;       /**< axial stiffness E S, N */
+    double *breaking_n; /**< breaking load, 0 if not given */
+    av_wire_kind *kind;
+    int n_panels;
+    av_panel *panels; /**< the panels the net was built from (owned) */
+} av_net;
+
+/**
+ * Build the net of a scene: panels from the "row" layout (poles sorted by x2, at least
+ * two) or the explicit list, each cut into the regular subdivision whose edge length is
+ * at most spec->mesh_m (interior nodes have six neighbours), nodes on shared edges merged,
+ * perimeter ropes along panel edges, the bulge x1 = L + sag 27 b1 b2 b3 in each panel.
+ * Returns AV_OK, AV_EINPUT (msg says why, e.g. a panel of zero area), or AV_ENOMEM.
+ * The caller releases the net with av_net_release() whatever the return.
+ */
+int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, double length_m,
+                 av_net *net, char *msg, size_t msg_len);
+void av_net_release(av_net *net);
+
+/**
+ * Forces on the nodes at positions x (n_nodes x 3): wire forces (54), tension only, plus
+ * gravity m g (sin psi, 0, -cos psi). f is overwritten (N); tension_n (may be NULL) gets
+ * each wire's tension (N, >= 0). Fixed nodes get the force the wires put on them too
+ * (their reaction is its opposite).
+ */
+void av_net_forces(const av_net *net, double slope_rad, const double (*x)[3], double (*f)[3],
+                   double *tension_n);
+
+/**
+ * Stiffness bound per node and direction at x (n_nodes x 3, N/m): sum over attached
+ * wires of E S / l0 plus the geometric stiffness T / l, for the fictitious masses.
+ */
+void av_net_stiffness(const av_net *net, const double (*x)[3], double (*k)[3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
