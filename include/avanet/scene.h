@@ -82,6 +82,22 @@ typedef struct av_scene {
 /** Free what av_scene owns (layers, poles, panels) and zero it. */
 void av_scene_release(av_scene *s);
 
+/**
+ * Rows a layer is cut into for a target cell size: ceil(h / cell_m), raised to at least
+ * four where the cells then still hold the RVE (47), so thin layers keep a resolved
+ * profile. The design parser checks (47) on the result.
+ */
+int av_layer_rows(const av_layer *layer, double cell_m);
+
+/**
+ * 1 when nothing varies across the slope (no structure, sides free or periodic): the
+ * grid is then one column spanning the whole width.
+ */
+int av_scene_one_column(const av_scene *s);
+
+/** Columns of the grid: 1 for a one-column scene, else ceil(width / cell_m). */
+int av_scene_columns(const av_scene *s);
+
 typedef enum { AV_STATUS_OK = 0, AV_STATUS_UNSTABLE, AV_STATUS_FAILED } av_status;
 
 #define AV_MAX_EFFECTS 16

@@ -1,0 +1,204 @@
+/*
+ * model.h — the assembled scene the integrators work on (internal to the solver library).
+ *
+ * The snowpack is a Lagrangian grid of snow elements (Nicot et al., Part I, section
+ * 3.2.2 and 3.3.1; DESIGN.md section 3): n2 columns across the slope times n3 rows
+ * normal to it, each cell a bar of length L along k1 with one unknown u (its displacement
+ * along k1). Cells interact through shear faces, each a material point of section 2.
+ * The net (net.h) and the contacts between cells and net nodes (section 3.3.3) complete
+ * the system. Each physical effect lives in its own file and adds its forces to one
+ * residual; the integrators (quasistatic.c, dynamic.c) only see degrees of freedom.
+ *
+ * Units: m, N, Pa, kg, s. Cells are indexed c = i2 * n3 + i3 (x2 outer, ground first).
+ */
+#ifndef AVANET_MODEL_H
+#define AVANET_MODEL_H
+
+#include <time.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#include "avanet/law.h"
+#include "avanet/net.h"
+#include "avanet/scene.h"
+
+/* The effects a scene can switch on (DESIGN.md section 7). */
+typedef enum {
+    AV_FX_SNOW = 0,  /* snow elements and their shear faces: always */
+    AV_FX_FRICTION,  /* Coulomb friction on the ground */
+    AV_FX_POLES,     /* cells blocked upstream of poles */
+    AV_FX_WALLS,     /* blocked lateral sides */
+    AV_FX_NET,       /* cable net */
+    AV_FX_CONTACT,   /* snow-net contact */
+    AV_FX_FAILURE,   /* ice-bond failure */
+    AV_FX_NONLINEAR, /* bonds with exponent != 1 */
+    AV_FX_COUPLING,  /* eps12 at x3-faces and eps13 at x2-faces (anisotropic bonds) */
+    AV_FX_COUNT
+} av_effect;
+
+typedef enum {
+    AV_FACE_UP = 0, /* between a cell and the one above it (normal x3): sigma13 */
+    AV_FACE_SIDE,   /* between a cell and its neighbour in +x2 (normal x2): sigma12 */
+    AV_FACE_GROUND, /* between a base cell and the ground, half a cell below */
+    AV_FACE_WALL    /* between an edge cell and a blocked side, half a cell away */
+} av_face_kind;
+
+typedef struct av_face {
+    av_face_kind kind;
+    int a, b;        /* cells: a below/left, b above/right; b = -1 for ground and walls */
+    int wall_side;   /* AV_FACE_WALL: -1 the wall at x2 = 0, +1 the wall at x2 = w */
+    int law;         /* index of the layer whose law the face takes */
+    double area_m2;  /* L w_e (normal x3) or L h_e (normal x2) */
+    double dist_m;   /* distance the strain is taken over (d or d_eff) */
+    av_point pt;     /* material state at the start of the current step */
+    double d12, d13; /* strain increment of the current trial */
+    double force_n;  /* shear force on a (and -force on b) of the current trial */
+    int coupled;     /* 1 once the bonds couple eps12 and eps13 (A_1213 != 0) */
+    int slipping;    /* ground faces: the trial slips on the ground */
+} av_face;
+
+/* Contact state of a cell with respect to the net (DESIGN.md section 5). */
+typedef enum {
+    AV_CELL_FREE = 0, /* under no node: flows through the mesh */
+    AV_CELL_UNDER,    /* under a node, upstream of it */
+    AV_CELL_TOUCH,    /* in contact: moves with the node (55) */
+    AV_CELL_PASSED    /* under a node but already downstream of it: not caught */
+} av_cell_contact;
+
+typedef struct av_model {
+    const av_scene *scene;
+    double slope_rad, mu_ground; /* psi, tan(phi_s) */
+    double g1, g3;               /* gravity along k1 and k3 (g3 < 0) */
+    /* grid */
+    int n2, n3, n_cells;
+    double w_e;            /* column width */
+    double *row_h, *row_z; /* row height and centre height, n3 */
+    int *row_layer;        /* layer of each row */
+    double *cell_mass;     /* rho V, per cell */
+    double *cell_weight1;  /* rho V g sin psi */
+    double *column_normal; /* weight of the column normal to the ground, per column */
+    av_quad **quads;       /* one per layer */
+    av_law *laws;          /* one per layer */
+    int n_faces;
+    av_face *faces;
+    int *cell_faces; /* faces touching each cell: CSR offsets in cell_face_ptr */
+    int *cell_face_ptr;
+    /* state of the cells at the start of the step */
+    double *u;            /* displacement along k1 */
+    double *du;           /* increment of the current trial */
+    double *du_last;      /* increment of the last accepted step */
+    double *glide;        /* ground slip under each column (accumulated) */
+    double *ground_force; /* friction on each base cell of the current trial (N, <0 holds) */
+    /* blocking */
+    unsigned char *blocked; /* 1: pole, 2: fixed net node */
+    int *cell_pole;         /* pole index of a pole-blocked cell, else -1 */
+    double *reaction;       /* force on each blocked or tied cell from the structure */
+    double *kcell;          /* scratch: cell stiffness */
+    /* net */
+    int has_net;
+    av_net net;
+    double (*x)[3];  /* node positions at the start of the step */
+    double (*dx)[3]; /* increments of the current trial */
+    double (*dx_last)[3];
+    double (*node_force)[3]; /* of the current trial */
+    double *tension;         /* per wire, current trial */
+    double (*xt)[3];         /* scratch: node positions of the current trial */
+    double (*knode)[3];      /* scratch: node stiffness */
+    /* contact */
+    av_cell_contact *contact;
+    int *cell_node; /* node a cell is under, or -1 */
+    double *gap;    /* X1 - (L + u) when the contact was made */
+    /* degrees of freedom */
+    int n_dof;
+    int *cell_dof;      /* -1: blocked */
+    int (*node_dof)[3]; /* -1: fixed */
+    /* effects */
+    unsigned char on[AV_FX_COUNT];
+    double fx_time[AV_FX_COUNT];
+    /* per-step settings */
+    double dt;
+    double force_scale; /* the largest cell weight, N */
+} av_model;
+
+/* Wall-clock helpers for the per-effect timing. */
+double av_now(void);
+
+/* --- grid.c --- */
+int av_model_build(av_model *m, const av_scene *s, char *msg, size_t msg_len);
+void av_model_release(av_model *m);
+static inline double av_cell_x2(const av_model *m, int c) {
+    return (c / m->n3 + 0.5) * m->w_e;
+}
+static inline double av_cell_x3(const av_model *m, int c) {
+    return m->row_z[c % m->n3];
+}
+
+/* --- snow.c: shear faces --- */
+void av_snow_forces(av_model *m, double *f);
+void av_snow_stiffness(av_model *m, double *k);
+int av_snow_break(av_model *m);
+void av_snow_commit(av_model *m);
+double av_snow_min_bond_fraction(const av_model *m, double *cell_phi);
+
+/* --- friction.c: the ground --- */
+void av_friction_forces(av_model *m, double *f);
+void av_friction_commit(av_model *m);
+
+/* --- poles.c --- */
+int av_poles_block(av_model *m, char *msg, size_t msg_len);
+
+/* --- contact.c --- */
+void av_contact_refresh(av_model *m);
+int av_contact_update(av_model *m, const double *cell_force);
+
+/* --- dof.c: degrees of freedom and the assembled residual --- */
+int av_dof_number(av_model *m);
+void av_dof_scatter(av_model *m, const double *x);
+void av_dof_gather(const av_model *m, double *x);
+void av_model_forces(av_model *m, double *cell_f);
+int av_dof_residual(av_model *m, const double *x, double *r, double *cell_f);
+void av_dof_stiffness(av_model *m, const double *x, double *k);
+void av_model_commit(av_model *m);
+
+#endif
+
+/* --- integrators --- */
+typedef struct av_step_stats {
+    long iterations;     /* equilibrium iterations of the step */
+    double max_residual; /* largest out-of-balance force at the end, relative to force_scale */
+    int rounds;          /* equilibria solved (contact changes, new failures) */
+    int broken;          /* bonds broken in the step */
+} av_step_stats;
+
+/* Scratch an integrator needs, sized for the largest number of unknowns. */
+typedef struct av_work {
+    double *x, *r, *cell_f, *k, *v, *mass;
+    int cap;
+} av_work;
+
+int av_work_init(av_work *w, const av_model *m);
+void av_work_release(av_work *w);
+
+/* quasistatic.c: one creep step of dt (equilibrium, contacts, failures, commit). */
+int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, char *msg,
+                        size_t msg_len);
+
+/* dynamic.c: explicit central differences with physical (optionally scaled) masses. */
+typedef struct av_dynamic {
+    double dt;           /* stable time step used, s */
+    double dt_critical;  /* estimated critical step, s */
+    double damping;      /* mass-proportional damping coefficient, 1/s */
+    double mass_scaling; /* factor applied to every mass */
+    double *vcell;       /* velocity of each cell along k1, m/s (owned) */
+    double (*vnode)[3];  /* velocity of each net node, m/s (owned) */
+    long steps;          /* time steps taken */
+} av_dynamic;
+
+/* Estimate the stable step and damping, allocate the velocities. */
+int av_dynamic_init(av_model *m, av_work *w, av_dynamic *dyn);
+void av_dynamic_release(av_dynamic *dyn);
+
+int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, av_step_stats *st,
+                       char *msg, size_t msg_len);

@@ -1,0 +1,314 @@
+/*
+ * solve.c — av_solve(): assemble a scene from the effects it calls for, run the chosen
+ * integrator over the duration, and report the net's shape, the forces in every wire,
+ * support and pole, the snow fields, the histories, the global balance along k1 and the
+ * numerics (DESIGN.md sections 6-8).
+ *
+ * Balance: the down-slope weight of the snow and the net (driving) against what holds
+ * them (held): poles, fixed points of the net, base friction and blocked side walls. For a
+ * converged equilibrium the two differ by the sum of the out-of-balance forces only.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "avanet/classic.h"
+#include "model.h"
+
+static const char *const effect_names[AV_FX_COUNT] = {
+    "snow_creep", "base_friction", "poles",           "lateral_walls",       "net",
+    "contact",    "bond_failure",  "nonlinear_bonds", "anisotropic_coupling"};
+
+static void add_message(av_result *r, const char *text) {
+    if (r->n_messages >= AV_MAX_MESSAGES) return;
+    snprintf(r->messages[r->n_messages++], AV_MESSAGE_LEN, "%s", text);
+}
+
+/* Sums of what holds the snow, from the reactions of the last accepted state. */
+typedef struct holding {
+    double poles, fixed, friction, walls, driving;
+} holding;
+
+static holding holding_forces(const av_model *m) {
+    holding h = {0};
+    for (int c = 0; c < m->n_cells; c++) {
+        h.driving += m->cell_weight1[c];
+        if (m->blocked[c] == 1) h.poles += m->reaction[c];
+        if (m->blocked[c] == 2) h.fixed += m->reaction[c];
+        h.friction -= m->ground_force[c];
+    }
+    for (int i = 0; i < m->n_faces; i++) {
+        const av_face *f = &m->faces[i];
+        if (f->kind == AV_FACE_WALL) h.walls -= f->force_n;
+    }
+    if (m->has_net) {
+        for (int j = 0; j < m->net.n_nodes; j++) {
+            h.driving += m->net.mass_kg[j] * m->g1;
+            if (m->net.fixed[j]) h.fixed += m->node_force[j][0];
+        }
+    }
+    return h;
+}
+
+static double max_deflection(const av_model *m) {
+    double mx = 0.0;
+    if (!m->has_net) return 0.0;
+    for (int j = 0; j < m->net.n_nodes; j++) {
+        double d = 0.0;
+        for (int k = 0; k < 3; k++)
+            d += (m->x[j][k] - m->net.x0[j][k]) * (m->x[j][k] - m->net.x0[j][k]);
+        if (sqrt(d) > mx) mx = sqrt(d);
+    }
+    return mx;
+}
+
+static int alloc_result(av_result *r, const av_model *m, int n_history) {
+    size_t nc = (size_t)m->n_cells;
+    r->snow.n2 = m->n2;
+    r->snow.n3 = m->n3;
+    r->snow.x2_m = calloc((size_t)m->n2, sizeof(double));
+    r->snow.x3_m = calloc((size_t)m->n3, sizeof(double));
+    r->snow.displacement_m = calloc(nc, sizeof(double));
+    r->snow.velocity_m_s = calloc(nc, sizeof(double));
+    r->snow.bond_fraction = calloc(nc, sizeof(double));
+    r->history.time_s = calloc((size_t)n_history, sizeof(double));
+    r->history.structure_force_n = calloc((size_t)n_history, sizeof(double));
+    r->history.max_deflection_m = calloc((size_t)n_history, sizeof(double));
+    r->history.base_friction_n = calloc((size_t)n_history, sizeof(double));
+    r->n_poles = m->scene->n_poles;
+    r->poles = calloc((size_t)r->n_poles + 1, sizeof *r->poles);
+    if (!r->snow.x2_m || !r->snow.x3_m || !r->snow.displacement_m || !r->snow.velocity_m_s ||
+        !r->snow.bond_fraction || !r->history.time_s || !r->history.structure_force_n ||
+        !r->history.max_deflection_m || !r->history.base_friction_n || !r->poles)
+        return AV_ENOMEM;
+    for (int p = 0; p < r->n_poles; p++) {
+        r->poles[p].n_profile = m->n3;
+        r->poles[p].profile_n = calloc((size_t)m->n3, sizeof(double));
+        if (!r->poles[p].profile_n) return AV_ENOMEM;
+    }
+    if (!m->has_net) return AV_OK;
+    size_t nn = (size_t)m->net.n_nodes, nw = (size_t)m->net.n_wires;
+    r->net.n_nodes = m->net.n_nodes;
+    r->net.n_wires = m->net.n_wires;
+    r->net.nodes_m = calloc(nn, sizeof *r->net.nodes_m);
+    r->net.initial_nodes_m = calloc(nn, sizeof *r->net.initial_nodes_m);
+    r->net.fixed = calloc(nn, sizeof(int));
+    r->net.wires = calloc(nw + 1, sizeof *r->net.wires);
+    r->net.wire_kind = calloc(nw + 1, sizeof *r->net.wire_kind);
+    r->net.tension_n = calloc(nw + 1, sizeof(double));
+    r->net.utilisation = calloc(nw + 1, sizeof(double));
+    r->fixed_points = calloc(nn, sizeof *r->fixed_points);
+    if (!r->net.nodes_m || !r->net.initial_nodes_m || !r->net.fixed || !r->net.wires ||
+        !r->net.wire_kind || !r->net.tension_n || !r->net.utilisation || !r->fixed_points)
+        return AV_ENOMEM;
+    return AV_OK;
+}
+
+static void record_history(av_result *r, const av_model *m, double t) {
+    holding h = holding_forces(m);
+    int i = r->history.n++;
+    r->history.time_s[i] = t;
+    r->history.structure_force_n[i] = h.poles + h.fixed;
+    r->history.max_deflection_m[i] = max_deflection(m);
+    r->history.base_friction_n[i] = h.friction;
+}
+
+static void fill_net(av_result *r, const av_model *m) {
+    const av_net *net = &m->net;
+    double tmax = 0.0, umax = 0.0;
+    for (int j = 0; j < net->n_nodes; j++) {
+        memcpy(r->net.nodes_m[j], m->x[j], sizeof m->x[j]);
+        memcpy(r->net.initial_nodes_m[j], net->x0[j], sizeof net->x0[j]);
+        if (!net->fixed[j]) continue;
+        av_fixed_point *fp = &r->fixed_points[r->n_fixed_points++];
+        r->net.fixed[r->net.n_fixed++] = j;
+        fp->node = j;
+        memcpy(fp->position_m, m->x[j], sizeof fp->position_m);
+        memcpy(fp->force_n, m->node_force[j], sizeof fp->force_n);
+    }
+    for (int c = 0; c < m->n_cells; c++) {
+        if (m->blocked[c] != 2) continue;
+        for (int k = 0; k < r->n_fixed_points; k++)
+            if (r->fixed_points[k].node == m->cell_node[c])
+                r->fixed_points[k].force_n[0] += m->reaction[c];
+    }
+    for (int w = 0; w < net->n_wires; w++) {
+        r->net.wires[w][0] = net->wire[w][0];
+        r->net.wires[w][1] = net->wire[w][1];
+        r->net.wire_kind[w] = net->kind[w];
+        r->net.tension_n[w] = m->tension[w];
+        r->net.utilisation[w] = net->breaking_n[w] > 0.0 ? m->tension[w] / net->breaking_n[w] : 0.0;
+        if (m->tension[w] > tmax) tmax = m->tension[w];
+        if (r->net.utilisation[w] > umax) umax = r->net.utilisation[w];
+    }
+    r->summary.max_wire_tension_n = tmax;
+    r->summary.max_utilisation = umax;
+}
+
+static void fill_poles(av_result *r, const av_model *m) {
+    for (int p = 0; p < r->n_poles; p++)
+        r->poles[p].x2_m = m->scene->poles[p].x2_m;
+    for (int c = 0; c < m->n_cells; c++) {
+        int p = m->cell_pole[c];
+        if (p < 0 || m->blocked[c] != 1) continue;
+        av_pole_result *pr = &r->poles[p];
+        pr->force_n += m->reaction[c];
+        pr->line_of_action_m += m->reaction[c] * av_cell_x3(m, c);
+        pr->profile_n[c % m->n3] += m->reaction[c];
+    }
+    for (int p = 0; p < r->n_poles; p++) {
+        av_pole_result *pr = &r->poles[p];
+        pr->line_of_action_m = pr->force_n != 0.0 ? pr->line_of_action_m / pr->force_n : 0.0;
+    }
+}
+
+static void fill_results(av_result *r, const av_model *m, double dt_last) {
+    const av_scene *s = m->scene;
+    for (int j = 0; j < m->n2; j++)
+        r->snow.x2_m[j] = (j + 0.5) * m->w_e;
+    for (int k = 0; k < m->n3; k++)
+        r->snow.x3_m[k] = m->row_z[k];
+    for (int c = 0; c < m->n_cells; c++) {
+        r->snow.displacement_m[c] = m->u[c];
+        r->snow.velocity_m_s[c] = dt_last > 0.0 ? m->du_last[c] / dt_last : 0.0;
+    }
+    r->summary.min_bond_fraction = av_snow_min_bond_fraction(m, r->snow.bond_fraction);
+    fill_poles(r, m);
+    if (m->has_net) fill_net(r, m);
+    holding h = holding_forces(m);
+    r->summary.structure_force_n = h.poles + h.fixed;
+    r->summary.force_per_metre_n_m = r->summary.structure_force_n / s->width_m;
+    r->summary.max_deflection_m = max_deflection(m);
+    av_classic_compute(s, r->summary.force_per_metre_n_m, &r->summary.classic);
+    r->balance.driving_n = h.driving;
+    r->balance.held_n = h.poles + h.fixed + h.friction + h.walls;
+    r->balance.relative_error =
+        h.driving != 0.0 ? fabs(h.driving - r->balance.held_n) / fabs(h.driving) : 0.0;
+    r->n_effects = 0;
+    for (int i = 0; i < AV_FX_COUNT; i++) {
+        if (!m->on[i]) continue;
+        r->effects[r->n_effects].name = effect_names[i];
+        r->effects[r->n_effects++].time_s = m->fx_time[i];
+    }
+}
+
+/* Why a scene has no equilibrium, in the words of the result's message. */
+static void unstable_reason(const av_model *m, const char *detail, char *out, size_t n) {
+    double phi = av_snow_min_bond_fraction(m, NULL);
+    int slipping = 0;
+    for (int i = 0; i < m->n_faces; i++)
+        if (m->faces[i].kind == AV_FACE_GROUND && m->faces[i].slipping) slipping++;
+    if (phi <= 0.0)
+        snprintf(out, n, "cohesion lost: every ice bond of a face has broken (%s)", detail);
+    else if (slipping > 0)
+        snprintf(out, n, "glide: the snow slides on the ground and nothing holds it (%s)", detail);
+    else
+        snprintf(out, n, "no equilibrium (%s)", detail);
+}
+
+static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *r,
+                     double *dt_last) {
+    const av_scene *s = m->scene;
+    av_dynamic dyn = {0};
+    int dynamic = s->integrator == AV_INTEGRATOR_DYNAMIC;
+    char msg[AV_MESSAGE_LEN] = "";
+    int rc = dynamic ? av_dynamic_init(m, w, &dyn) : AV_OK;
+    if (dynamic) r->numerics.mass_scaling = dyn.mass_scaling;
+    double t = 0.0, next_out = s->output_every_s, t0 = av_now();
+    long steps = (long)ceil(s->duration_s / s->time_step_s - 1e-9);
+    record_history(r, m, 0.0);
+    for (long k = 0; k < steps && rc == AV_OK; k++) {
+        double dt = fmin(s->time_step_s, s->duration_s - t);
+        av_step_stats st;
+        rc = dynamic ? av_dynamic_advance(m, w, &dyn, dt, &st, msg, sizeof msg)
+                     : av_quasistatic_step(m, w, dt, &st, msg, sizeof msg);
+        r->numerics.iterations += st.iterations;
+        if (st.max_residual > r->numerics.max_residual) r->numerics.max_residual = st.max_residual;
+        if (rc != AV_OK) break;
+        t += dt;
+        *dt_last = dt;
+        r->numerics.steps++;
+        if (t >= next_out - 1e-9 * s->duration_s || k + 1 == steps) {
+            record_history(r, m, t);
+            while (next_out <= t + 1e-9 * s->duration_s)
+                next_out += s->output_every_s;
+        }
+        if (hooks && hooks->progress) {
+            double f = t / s->duration_s, spent = av_now() - t0;
+            if (hooks->progress(hooks->ctx, f, f > 0.0 ? spent * (1.0 - f) / f : 0.0))
+                rc = AV_ECANCEL;
+        }
+    }
+    if (dynamic) {
+        r->numerics.time_step_s = dyn.dt;
+        av_dynamic_release(&dyn);
+    }
+    if (rc == AV_EUNSTABLE || rc == AV_ENOCONV) {
+        char why[AV_MESSAGE_LEN];
+        unstable_reason(m, msg, why, sizeof why);
+        r->status = rc == AV_EUNSTABLE || r->numerics.max_residual > 1e-2 ? AV_STATUS_UNSTABLE
+                                                                          : AV_STATUS_FAILED;
+        add_message(r, r->status == AV_STATUS_UNSTABLE ? why : msg);
+        return AV_OK;
+    }
+    return rc;
+}
+
+int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
+    double t_start = av_now(), dt_last = 0.0;
+    memset(r, 0, sizeof *r);
+    r->numerics.n_theta = s->n_theta;
+    r->numerics.n_mu = s->n_mu;
+    r->numerics.time_step_s = s->time_step_s;
+    r->numerics.mass_scaling = 1.0;
+    av_model m;
+    av_work w = {0};
+    char msg[AV_MESSAGE_LEN] = "";
+    int rc = av_model_build(&m, s, msg, sizeof msg);
+    if (rc == AV_OK) rc = av_work_init(&w, &m);
+    if (rc != AV_OK) {
+        r->status = AV_STATUS_FAILED;
+        add_message(r, msg[0] ? msg : "the scene could not be built");
+        goto cleanup;
+    }
+    r->numerics.n2 = m.n2;
+    r->numerics.n3 = m.n3;
+    r->numerics.faces = m.n_faces;
+    long n_history = (long)ceil(s->duration_s / s->output_every_s) + 3;
+    if (n_history > (long)ceil(s->duration_s / s->time_step_s) + 3)
+        n_history = (long)ceil(s->duration_s / s->time_step_s) + 3;
+    rc = alloc_result(r, &m, (int)n_history);
+    if (rc != AV_OK) goto cleanup;
+    int held = s->n_poles > 0 || s->net.present || s->sides == AV_SIDES_BLOCKED;
+    if (!held && m.mu_ground < tan(m.slope_rad)) {
+        char why[AV_MESSAGE_LEN];
+        snprintf(why, sizeof why,
+                 "glide: the slope (%g deg) is steeper than the ground friction angle (%g deg) "
+                 "and no structure holds the snow",
+                 s->slope_deg, s->ground_friction_deg);
+        r->status = AV_STATUS_UNSTABLE;
+        add_message(r, why);
+        record_history(r, &m, 0.0);
+    } else {
+        rc = run_steps(&m, &w, hooks, r, &dt_last);
+        if (rc != AV_OK) {
+            if (rc != AV_ECANCEL) r->status = AV_STATUS_FAILED;
+            goto cleanup;
+        }
+    }
+    fill_results(r, &m, dt_last);
+    if (r->status == AV_STATUS_UNSTABLE && !held) {
+        /* nothing holds the snow but friction: held is the friction it can give */
+        double cap = 0.0;
+        for (int j = 0; j < m.n2; j++)
+            cap += m.mu_ground * m.column_normal[j];
+        r->balance.held_n = cap;
+        r->balance.relative_error = fabs(r->balance.driving_n - cap) / r->balance.driving_n;
+    }
+cleanup:
+    r->numerics.wall_s = av_now() - t_start;
+    av_work_release(&w);
+    if (m.scene) av_model_release(&m);
+    return rc;
+}
