@@ -1,11 +1,68 @@
-/* cmd_material.c — avanet material (being written: the snow law issue). */
+/*
+ * cmd_material.c — `avanet material RVE.json`: the constitutive driver of API.md
+ * "Material point". Output JSON on stdout; exit 0, 2 (bad input: the error object on
+ * stdout), or 3 (the file cannot be read, or the run failed for lack of memory).
+ */
+#include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
+#include "avanet/jsonv.h"
+#include "avanet/material_io.h"
 #include "commands.h"
 
+/* {"error": {"code", "message", "path"}, "errors": [...]} of the first error. */
+static void print_input_errors(const av_errors *e) {
+    cJSON *root = cJSON_CreateObject();
+    cJSON *err = root ? cJSON_AddObjectToObject(root, "error") : NULL;
+    char *text = NULL;
+    if (!err) goto cleanup;
+    cJSON_AddStringToObject(err, "code", "invalid_input");
+    cJSON_AddStringToObject(err, "message", av_errors_first_message(e));
+    cJSON_AddStringToObject(err, "path", av_errors_first_path(e));
+    cJSON_AddItemToObject(root, "errors", cJSON_Duplicate(e->list, 1));
+    text = cJSON_Print(root);
+    if (text) printf("%s\n", text);
+cleanup:
+    free(text);
+    cJSON_Delete(root);
+}
+
 int av_cmd_material(int argc, char **argv) {
-    (void)argc;
-    (void)argv;
-    fputs("avanet material: not in this build yet\n", stderr);
-    return AV_EXIT_INTERNAL;
+    int rc = AV_EXIT_OK;
+    size_t len = 0;
+    char *buf = NULL, *text = NULL;
+    cJSON *req = NULL, *out = NULL;
+    av_errors e;
+    av_errors_init(&e);
+    if (argc != 2) {
+        fputs("usage: avanet material RVE.json\n", stderr);
+        rc = AV_EXIT_INPUT;
+        goto cleanup;
+    }
+    buf = av_read_file(argv[1], &len);
+    if (!buf) {
+        fprintf(stderr, "avanet material: cannot read %s: %s\n", argv[1], strerror(errno));
+        rc = AV_EXIT_INTERNAL;
+        goto cleanup;
+    }
+    req = av_json_parse(buf, len, &e);
+    if (req) out = av_material_run(req, &e);
+    if (!out) {
+        /* the driver reports a lack of memory at the root with no input error before it */
+        int nomem = e.count > 0 && strncmp(av_errors_first_message(&e), "out of memory", 13) == 0;
+        print_input_errors(&e);
+        rc = nomem ? AV_EXIT_INTERNAL : AV_EXIT_INPUT;
+        goto cleanup;
+    }
+    text = cJSON_PrintUnformatted(out);
+    if (!text || printf("%s\n", text) < 0 || fflush(stdout) != 0) rc = AV_EXIT_INTERNAL;
+cleanup:
+    free(text);
+    cJSON_Delete(out);
+    cJSON_Delete(req);
+    free(buf);
+    av_errors_free(&e);
+    return rc;
 }
