@@ -9,6 +9,7 @@
 #ifndef AVANET_NET_H
 #define AVANET_NET_H
 
+#include "avanet/relax.h"
 #include "avanet/scene.h"
 
 #ifdef __cplusplus
@@ -59,6 +60,16 @@ void av_net_forces(const av_net *net, double slope_rad, const double (*x)[3], do
  * wires of E S / l0 plus the geometric stiffness T / l, for the fictitious masses.
  */
 void av_net_stiffness(const av_net *net, const double (*x)[3], double (*k)[3]);
+
+/**
+ * Equilibrium of the net alone (wires, gravity on a slope of slope_rad, and the extra
+ * nodal loads load_n, N, n_nodes x 3, may be NULL) by av_relax() over every node's three
+ * coordinates; fixed nodes keep the positions they have in x. x (n_nodes x 3, m) is the
+ * start in and the equilibrium out. o and st as for av_relax() (st may be NULL).
+ * Returns av_relax()'s status (AV_OK, AV_ENOCONV, AV_EUNSTABLE, AV_EINPUT, AV_ENOMEM).
+ */
+int av_net_relax(const av_net *net, double slope_rad, const double (*load_n)[3],
+                 const av_relax_opts *o, double (*x)[3], av_relax_stats *st);
 
 #ifdef __cplusplus
 }

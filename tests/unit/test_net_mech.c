@@ -1,0 +1,332 @@
+/*
+ * test_net_mech.c — mechanics of the cable net relaxed with av_relax: the two-bar problem
+ * against its exact large-displacement equilibrium (GSL root of the scalar equation),
+ * Föppl–Hencky's clamped circular membrane against the six-neighbour lattice, tension
+ * only, and the balance of wire forces, loads and reactions.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+
+#include "avanet/law.h"
+#include "avanet/net.h"
+
+static const double PI = 3.14159265358979323846;
+
+/* A net with room for n nodes and w wires, zeroed; av_net_release() frees it. */
+static void net_alloc(av_net *net, int n, int w) {
+    memset(net, 0, sizeof *net);
+    net->n_nodes = n;
+    net->n_wires = w;
+    net->x0 = calloc((size_t)n, sizeof *net->x0);
+    net->mass_kg = calloc((size_t)n, sizeof *net->mass_kg);
+    net->fixed = calloc((size_t)n, sizeof *net->fixed);
+    net->wire = calloc((size_t)(w > 0 ? w : 1), sizeof *net->wire);
+    net->l0_m = calloc((size_t)(w > 0 ? w : 1), sizeof *net->l0_m);
+    net->es_n = calloc((size_t)(w > 0 ? w : 1), sizeof *net->es_n);
+    net->breaking_n = calloc((size_t)(w > 0 ? w : 1), sizeof *net->breaking_n);
+    net->kind = calloc((size_t)(w > 0 ? w : 1), sizeof *net->kind);
+    assert_true(net->x0 && net->mass_kg && net->fixed && net->wire && net->l0_m && net->es_n &&
+                net->breaking_n && net->kind);
+}
+
+static void add_wire(av_net *net, int w, int a, int b, double es_n) {
+    net->wire[w][0] = a;
+    net->wire[w][1] = b;
+    const double *p = net->x0[a], *q = net->x0[b];
+    net->l0_m[w] = sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                        (p[2] - q[2]) * (p[2] - q[2]));
+    net->es_n[w] = es_n;
+}
+
+static double (*copy_x0(const av_net *net))[3] {
+    double(*x)[3] = malloc((size_t)net->n_nodes * sizeof *x);
+    assert_non_null(x);
+    memcpy(x, net->x0, (size_t)net->n_nodes * sizeof *x);
+    return x;
+}
+
+/* ---- two bars: exact equilibrium 2 T(l) w / l = P, l = sqrt(a^2 + w^2) ---- */
+typedef struct two_bar {
+    double a, es, p;
+} two_bar;
+
+static double two_bar_eq(double w, void *params) {
+    const two_bar *t = params;
+    double l = hypot(t->a, w);
+    return 2.0 * t->es * (l - t->a) / t->a * w / l - t->p;
+}
+
+static double two_bar_exact(two_bar *t) {
+    gsl_function fn = {two_bar_eq, t};
+    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    assert_non_null(s);
+    double hi = t->a; /* widen until the bars carry more than the load */
+    while (two_bar_eq(hi, t) < 0.0)
+        hi *= 2.0;
+    assert_int_equal(gsl_root_fsolver_set(s, &fn, 0.0, hi), GSL_SUCCESS);
+    double w = 0.0;
+    for (int i = 0; i < 200; i++) {
+        gsl_root_fsolver_iterate(s);
+        w = gsl_root_fsolver_root(s);
+        double lo = gsl_root_fsolver_x_lower(s), up = gsl_root_fsolver_x_upper(s);
+        if (gsl_root_test_interval(lo, up, 0.0, 1e-14) == GSL_SUCCESS) break;
+    }
+    gsl_root_fsolver_free(s);
+    return w;
+}
+
+static void test_two_bar_large_displacement(void **state) {
+    (void)state;
+    /* two bars along x2 between fixed points 1 m either side; the free node weighs 20 kg
+     * on a 35 degree slope and takes a point load of 2 kN down the fall line */
+    const double a = 1.0, es = 2.0e6, mass = 20.0, psi = 35.0 * PI / 180.0, p1 = 2000.0;
+    av_net net;
+    net_alloc(&net, 3, 2);
+    net.x0[0][1] = -a;
+    net.x0[2][1] = a;
+    net.fixed[0] = net.fixed[2] = 1;
+    net.mass_kg[1] = mass;
+    add_wire(&net, 0, 0, 1, es);
+    add_wire(&net, 1, 1, 2, es);
+    double load[3][3] = {{0}};
+    load[1][0] = p1;
+    double(*x)[3] = copy_x0(&net);
+
+    double g1 = mass * AV_G_M_S2 * sin(psi) + p1, g3 = -mass * AV_G_M_S2 * cos(psi);
+    two_bar t = {a, es, hypot(g1, g3)};
+    double w = two_bar_exact(&t);
+
+    av_relax_opts o = {1e-10, t.p, 200000, 1};
+    av_relax_stats st;
+    assert_int_equal(av_net_relax(&net, psi, (const double(*)[3])load, &o, x, &st), AV_OK);
+    /* by symmetry the node moves along the resultant, normal to the bars */
+    double w1 = x[1][0], w3 = x[1][2], got = hypot(w1, w3);
+    printf("# two bars: %ld iterations, w = %.9f m, exact %.9f m (rel. error %.2e)\n",
+           st.iterations, got, w, fabs(got - w) / w);
+    assert_true(w > 0.05 * a); /* a large-displacement case: the bars turn by several degrees */
+    assert_true(fabs(got - w) <= 1e-6 * w);
+    assert_true(fabs(x[1][1]) <= 1e-9 * a);
+    assert_true(fabs(w1 * g3 - w3 * g1) <= 1e-6 * got * t.p); /* along the resultant */
+    assert_true(x[0][1] == -a && x[2][1] == a);               /* supports stay put */
+    free(x);
+    av_net_release(&net);
+}
+
+/* ---- Föppl–Hencky: clamped circular membrane under uniform pressure ---- */
+static void test_foppl_hencky_lattice(void **state) {
+    (void)state;
+    /* triangular lattice of edge l in the (x2, x3) plane, clamped on the circle r = a, the
+     * pressure q along x1 shared as q times the lattice's area per node */
+    const double a = 1.0, l = a / 12.0, es = 1.0e4, q = 20.0;
+    const double y = 2.0 * es / (sqrt(3.0) * l); /* membrane stiffness E h, N/m; nu = 1/3 */
+    const double cell = sqrt(3.0) / 2.0 * l * l;
+    const int m = 14; /* lattice indices -m..m cover the disc */
+    const int side = 2 * m + 1;
+    int *id = malloc((size_t)side * side * sizeof *id);
+    assert_non_null(id);
+    int n = 0;
+    double(*pos)[2] = malloc((size_t)side * side * sizeof *pos);
+    unsigned char *fixed = malloc((size_t)side * side);
+    assert_true(pos && fixed);
+    for (int j = -m; j <= m; j++)
+        for (int i = -m; i <= m; i++) {
+            double x2 = (i + 0.5 * j) * l, x3 = j * sqrt(3.0) / 2.0 * l, r = hypot(x2, x3);
+            int k = (j + m) * side + (i + m);
+            id[k] = -1;
+            if (r > a + 0.5 * l) continue;
+            if (r > a - 0.5 * l) { /* the clamped ring, moved onto the circle */
+                x2 *= a / r;
+                x3 *= a / r;
+            }
+            id[k] = n;
+            pos[n][0] = x2;
+            pos[n][1] = x3;
+            fixed[n] = r > a - 0.5 * l;
+            n++;
+        }
+    int nw = 0;
+    int(*pairs)[2] = malloc((size_t)3 * n * sizeof *pairs);
+    assert_non_null(pairs);
+    const int nb[3][2] = {{1, 0}, {0, 1}, {-1, 1}}; /* the three lattice directions */
+    for (int j = -m; j <= m; j++)
+        for (int i = -m; i <= m; i++) {
+            int u = id[(j + m) * side + (i + m)];
+            if (u < 0) continue;
+            for (int d = 0; d < 3; d++) {
+                int i2 = i + nb[d][0], j2 = j + nb[d][1];
+                if (i2 < -m || i2 > m || j2 < -m || j2 > m) continue;
+                int v = id[(j2 + m) * side + (i2 + m)];
+                if (v < 0 || (fixed[u] && fixed[v])) continue;
+                pairs[nw][0] = u;
+                pairs[nw][1] = v;
+                nw++;
+            }
+        }
+    av_net net;
+    net_alloc(&net, n, nw);
+    double(*load)[3] = calloc((size_t)n, sizeof *load);
+    assert_non_null(load);
+    int centre = -1, interior = 0;
+    for (int k = 0; k < n; k++) {
+        net.x0[k][1] = pos[k][0];
+        net.x0[k][2] = pos[k][1];
+        net.fixed[k] = fixed[k];
+        if (!fixed[k]) {
+            load[k][0] = q * cell;
+            interior++;
+        }
+        if (hypot(pos[k][0], pos[k][1]) < 1e-12) centre = k;
+    }
+    for (int w = 0; w < nw; w++)
+        add_wire(&net, w, pairs[w][0], pairs[w][1], es);
+    assert_true(centre >= 0);
+
+    double(*x)[3] = copy_x0(&net);
+    av_relax_opts o = {1e-7, q * cell, 2000000, 1};
+    av_relax_stats st;
+    assert_int_equal(av_net_relax(&net, 0.0, (const double(*)[3])load, &o, x, &st), AV_OK);
+    double w0 = 0.6448 * a * cbrt(q * a / y);
+    double got = x[centre][0];
+    printf("# Foppl-Hencky: %d free nodes, %d wires, %ld iterations, w0 = %.5f m, "
+           "closed form %.5f m (error %+.2f %%)\n",
+           interior, nw, st.iterations, got, w0, 100.0 * (got / w0 - 1.0));
+    assert_true(fabs(got / w0 - 1.0) <= 0.05);
+    /* the deflection is largest at the centre and the net bulges along the load */
+    for (int k = 0; k < n; k++)
+        assert_true(x[k][0] >= -1e-12 && x[k][0] <= got + 1e-12);
+    free(x);
+    free(load);
+    free(pairs);
+    free(id);
+    free(pos);
+    free(fixed);
+    av_net_release(&net);
+}
+
+/* ---- tension only ---- */
+static void test_compressed_wire_carries_nothing(void **state) {
+    (void)state;
+    /* a node between two supports on the x1 axis, pushed along it: the wire behind it is
+     * stretched, the one ahead compressed and slack, so the first takes the whole load */
+    const double es = 1.0e5, p = 300.0;
+    av_net net;
+    net_alloc(&net, 3, 2);
+    net.x0[0][0] = -1.0;
+    net.x0[2][0] = 1.0;
+    net.fixed[0] = net.fixed[2] = 1;
+    add_wire(&net, 0, 0, 1, es);
+    add_wire(&net, 1, 1, 2, es);
+    double load[3][3] = {{0}};
+    load[1][0] = p;
+    double(*x)[3] = copy_x0(&net);
+    av_relax_opts o = {1e-10, p, 100000, 1};
+    av_relax_stats st;
+    assert_int_equal(av_net_relax(&net, 0.0, (const double(*)[3])load, &o, x, &st), AV_OK);
+    double t[2], f[3][3];
+    av_net_forces(&net, 0.0, (const double(*)[3])x, f, t);
+    printf("# tension only: %ld iterations, u = %.9f m, exact %.9f m\n", st.iterations, x[1][0],
+           p / es);
+    assert_true(fabs(x[1][0] - p / es) <= 1e-8);
+    assert_true(t[1] == 0.0);
+    assert_true(fabs(t[0] - p) <= 1e-8 * p);
+    assert_true(f[2][0] == 0.0 && f[2][1] == 0.0 && f[2][2] == 0.0); /* slack: no reaction */
+
+    /* and directly: pushed together, a wire neither pushes nor pulls */
+    x[1][0] = 0.5;
+    av_net_forces(&net, 0.0, (const double(*)[3])x, f, t);
+    assert_true(t[1] == 0.0);
+    assert_true(fabs(t[0] - es * 0.5) <= 1e-9 * es);
+    free(x);
+    av_net_release(&net);
+}
+
+/* ---- balances on a real net ---- */
+static void test_force_balance_row_net(void **state) {
+    (void)state;
+    av_pole poles[3] = {{2.0, 0.15, 2.5}, {6.0, 0.15, 2.5}, {10.0, 0.15, 2.5}};
+    av_net_spec s;
+    memset(&s, 0, sizeof s);
+    s.present = 1;
+    s.layout_row = 1;
+    s.mesh_m = 1.0;
+    s.sag_m = 0.3;
+    s.wire = (av_wire_prop){1.6e11, 2.0e-5, 3.0e4};
+    s.perimeter = (av_wire_prop){1.6e11, 1.2e-4, 2.0e5};
+    const double psi = 30.0 * PI / 180.0, p1 = 500.0; /* snow-like push per free node */
+    av_net net;
+    char msg[256];
+    assert_int_equal(av_net_build(&s, poles, 3, 12.0, &net, msg, sizeof msg), AV_OK);
+    int n = net.n_nodes;
+    double(*load)[3] = calloc((size_t)n, sizeof *load);
+    double(*f)[3] = malloc((size_t)n * sizeof *f);
+    double *t = malloc((size_t)net.n_wires * sizeof *t);
+    assert_true(load && f && t);
+    int n_free = 0;
+    for (int i = 0; i < n; i++)
+        if (!net.fixed[i]) {
+            load[i][0] = p1;
+            n_free++;
+        }
+
+    /* at rest as built: no wire is stressed */
+    av_net_forces(&net, psi, (const double(*)[3])net.x0, f, t);
+    for (int w = 0; w < net.n_wires; w++)
+        assert_true(t[w] == 0.0);
+
+    double(*x)[3] = copy_x0(&net);
+    av_relax_opts o = {1e-8, p1, 1000000, 1};
+    av_relax_stats st;
+    assert_int_equal(av_net_relax(&net, psi, (const double(*)[3])load, &o, x, &st), AV_OK);
+    av_net_forces(&net, psi, (const double(*)[3])x, f, t);
+
+    const double g[3] = {AV_G_M_S2 * sin(psi), 0.0, -AV_G_M_S2 * cos(psi)};
+    double wires[3] = {0}, scale = 0.0, applied[3] = {0}, react[3] = {0}, tmax = 0.0;
+    for (int w = 0; w < net.n_wires; w++)
+        tmax = fmax(tmax, t[w]);
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++) {
+            double weight = net.mass_kg[i] * g[c];
+            wires[c] += f[i][c] - weight; /* the wires' share of the node force */
+            scale += fabs(f[i][c] - weight);
+            applied[c] += weight + load[i][c];
+            if (net.fixed[i]) react[c] -= f[i][c]; /* what the supports push back with */
+        }
+    double total = n_free * p1;
+    printf("# row net: %d nodes, %d wires, %ld iterations, max tension %.1f N, "
+           "reactions + loads = (%.2e, %.2e, %.2e) N of %.3e N\n",
+           n, net.n_wires, st.iterations, tmax, react[0] + applied[0], react[1] + applied[1],
+           react[2] + applied[2], total);
+    assert_true(tmax > 0.0);
+    for (int c = 0; c < 3; c++) {
+        assert_true(fabs(wires[c]) <= 1e-12 * scale);
+        /* equilibrium up to the residual left on each free node */
+        assert_true(fabs(react[c] + applied[c]) <= n_free * o.tol * o.force_scale + 1e-9 * total);
+    }
+    assert_true(react[0] < -0.9 * total); /* the supports hold the push back */
+    free(x);
+    free(t);
+    free(f);
+    free(load);
+    av_net_release(&net);
+}
+
+int main(void) {
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_two_bar_large_displacement),
+        cmocka_unit_test(test_foppl_hencky_lattice),
+        cmocka_unit_test(test_compressed_wire_carries_nothing),
+        cmocka_unit_test(test_force_balance_row_net),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
