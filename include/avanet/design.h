@@ -15,6 +15,41 @@
 extern "C" {
 #endif
 
+/*
+ * Limits against absurd designs (each error message states the one it hits). A design
+ * inside them can still be too expensive: see av_design_cost_s().
+ */
+#define AV_MAX_LAYERS 32        /**< layers in the snowpack */
+#define AV_MAX_POLES 256        /**< poles in the structure */
+#define AV_MAX_PANELS 1024      /**< explicit net panels */
+#define AV_MAX_CELLS 200000     /**< snow cells n2 x n3 */
+#define AV_MAX_NET_NODES 50000  /**< net nodes (estimated from the panels and mesh_m) */
+#define AV_MAX_STEPS 1000000    /**< time steps, duration_s / time_step_s */
+#define AV_MAX_OUTPUTS 100000   /**< history samples, duration_s / output_every_s */
+#define AV_MAX_QUADRATURE 64    /**< n_theta and n_mu, each */
+#define AV_MAX_SIZE_M 1000.0    /**< length_m, width_m, pole height, panel vertex x3 */
+#define AV_MAX_DURATION_S 3.2e7 /**< about one year */
+#define AV_MAX_NAME_LEN 200     /**< bytes of "name" */
+
+/**
+ * What an accuracy preset resolves to. Provisional values: the accuracy study (bench/)
+ * measures their error and cost and will retune them.
+ *   draft:    cell 0.20 m, dt 3600 s, quadrature [8, 6],   tolerance 1e-4
+ *   standard: cell 0.10 m, dt 1800 s, quadrature [12, 8],  tolerance 1e-6
+ *   fine:     cell 0.05 m, dt  600 s, quadrature [16, 12], tolerance 1e-8
+ * Row heights then follow avanet/cells.h (at least AV_MIN_ROWS_PER_LAYER rows per layer
+ * where condition (47) allows). A preset time step longer than the duration is cut to
+ * the duration; an explicit one is an error.
+ */
+typedef struct av_preset {
+    double cell_m, time_step_s;
+    int n_theta, n_mu;
+    double tolerance;
+} av_preset;
+
+/** The preset of an accuracy level (static storage). */
+const av_preset *av_accuracy_preset(av_accuracy accuracy);
+
 /**
  * Parse and validate a layer object (API.md "snowpack.layers[i]") at path into *layer.
  * Returns 1 when valid; else reports every error and returns 0.
@@ -24,7 +59,8 @@ int av_layer_from_json(const cJSON *node, const char *path, av_layer *layer, av_
 /**
  * Parse and validate a whole design into *scene (presets resolved, poles sorted,
  * condition (47) checked per layer). Returns AV_OK, or AV_EINPUT with every error in e
- * (scene is then released). The caller releases the scene with av_scene_release().
+ * (scene is then released), or AV_ENOMEM (reported in e at path ""). The caller releases
+ * the scene with av_scene_release().
  */
 int av_design_from_json(const cJSON *root, av_scene *scene, av_errors *e);
 
@@ -35,7 +71,13 @@ int av_design_from_json(const cJSON *root, av_scene *scene, av_errors *e);
  */
 char *av_design_canonical(const cJSON *root, av_errors *e);
 
-/** Estimated cost of solving a scene, in seconds of one core of the reference machine. */
+/**
+ * Estimated cost of solving a scene, in seconds of one core of the reference machine:
+ * AV_COST_S_PER_UNIT x cells x steps x quadrature directions x (1 + net nodes / cells).
+ * A provisional model (the constant is to be calibrated by the accuracy study); its use
+ * is to rank designs and to refuse absurd ones, not to promise a wall time.
+ */
+#define AV_COST_S_PER_UNIT 1.0e-7
 double av_design_cost_s(const av_scene *scene);
 
 /**

@@ -1,18 +1,211 @@
-/* cmd_run.c — avanet run / validate (being written: the scene solver issue). */
+/*
+ * cmd_run.c — `avanet run` and `avanet validate` (API.md "Command line").
+ *
+ * run: DESIGN.json [-o RESULT.json] [--vtk DIR] [--csv DIR] [--quiet]. The result JSON
+ * goes to stdout (or -o), progress to stderr unless --quiet; --csv writes wires.csv,
+ * fixed_points.csv and poles.csv, --vtk net.vtk and snow.vtk into DIR (created if
+ * missing). Exit 0 ok, 1 unstable, 2 bad input, 3 internal or I/O error (also for a
+ * result with status "failed").
+ * validate: DESIGN.json; exit 0 with {"valid": true}, else exit 2.
+ * Bad input prints {"valid": false, "error": {"code", "message", "path"}, "errors": [...]}
+ * on stdout: the code is "malformed_json" when the text is not JSON, else
+ * "invalid_design".
+ */
+#include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
 
+#include "avanet/design.h"
+#include "avanet/export.h"
 #include "commands.h"
 
-int av_cmd_run(int argc, char **argv) {
-    (void)argc;
-    (void)argv;
-    fputs("avanet run: not in this build yet\n", stderr);
-    return AV_EXIT_INTERNAL;
+static int print_json(FILE *out, const cJSON *o) {
+    char *text = cJSON_Print(o);
+    if (!text) return 0;
+    int ok = fputs(text, out) >= 0 && fputc('\n', out) != EOF;
+    free(text);
+    return ok;
+}
+
+/* The error document of API.md for bad input, on stdout. */
+static int report_errors(const av_errors *e, int parsed) {
+    cJSON *doc = av_errors_to_json(e);
+    cJSON *err = cJSON_CreateObject();
+    if (!doc || !err) {
+        cJSON_Delete(doc);
+        cJSON_Delete(err);
+        fputs("avanet: out of memory\n", stderr);
+        return AV_EXIT_INTERNAL;
+    }
+    cJSON_AddStringToObject(err, "code", parsed ? "invalid_design" : "malformed_json");
+    cJSON_AddStringToObject(err, "message", av_errors_first_message(e));
+    cJSON_AddStringToObject(err, "path", av_errors_first_path(e));
+    cJSON_AddItemToObject(doc, "error", err);
+    int ok = print_json(stdout, doc);
+    cJSON_Delete(doc);
+    return ok ? AV_EXIT_INPUT : AV_EXIT_INTERNAL;
+}
+
+static char *read_design(const char *path, size_t *len) {
+    char *text = av_read_file(path, len);
+    if (!text) fprintf(stderr, "avanet: cannot read %s: %s\n", path, strerror(errno));
+    return text;
+}
+
+/* 1 when text is JSON at all (so errors are about the design, not the syntax). */
+static int is_json(const char *text, size_t len) {
+    av_errors e;
+    av_errors_init(&e);
+    cJSON *root = av_json_parse(text, len, &e);
+    av_errors_free(&e);
+    cJSON_Delete(root);
+    return root != NULL;
 }
 
 int av_cmd_validate(int argc, char **argv) {
-    (void)argc;
-    (void)argv;
-    fputs("avanet validate: not in this build yet\n", stderr);
+    if (argc != 2) {
+        fputs("usage: avanet validate DESIGN.json\n", stderr);
+        return AV_EXIT_INPUT;
+    }
+    size_t len;
+    char *text = read_design(argv[1], &len);
+    if (!text) return AV_EXIT_INTERNAL;
+    int code = AV_EXIT_OK;
+    av_errors e;
+    av_errors_init(&e);
+    av_scene s;
+    cJSON *root = av_json_parse(text, len, &e);
+    int rc = root ? av_design_from_json(root, &s, &e) : AV_EINPUT;
+    if (rc == AV_OK) {
+        av_scene_release(&s);
+        fputs("{\"valid\": true}\n", stdout);
+    } else if (rc == AV_EINPUT) {
+        code = report_errors(&e, root != NULL);
+    } else {
+        fprintf(stderr, "avanet: %s\n", av_errors_first_message(&e));
+        code = AV_EXIT_INTERNAL;
+    }
+    cJSON_Delete(root);
+    av_errors_free(&e);
+    free(text);
+    return code;
+}
+
+static int write_text(const char *dir, const char *name, char *text) {
+    char path[4096];
+    int ok = 0;
+    if (!text) {
+        fprintf(stderr, "avanet: cannot export %s (malformed result or out of memory)\n", name);
+        return 0;
+    }
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "wb");
+    if (f) {
+        ok = fputs(text, f) >= 0;
+        ok = fclose(f) == 0 && ok;
+    }
+    if (!ok) fprintf(stderr, "avanet: cannot write %s: %s\n", path, strerror(errno));
+    free(text);
+    return ok;
+}
+
+static int make_dir(const char *dir) {
+    if (mkdir(dir, 0777) == 0 || errno == EEXIST) return 1;
+    fprintf(stderr, "avanet: cannot create %s: %s\n", dir, strerror(errno));
+    return 0;
+}
+
+static int exports(const cJSON *result, const char *csv_dir, const char *vtk_dir) {
+    int ok = 1;
+    if (csv_dir) {
+        ok = make_dir(csv_dir) && ok;
+        ok = ok && write_text(csv_dir, "wires.csv", av_csv_wires(result));
+        ok = ok && write_text(csv_dir, "fixed_points.csv", av_csv_fixed_points(result));
+        ok = ok && write_text(csv_dir, "poles.csv", av_csv_poles(result));
+    }
+    if (vtk_dir) {
+        ok = make_dir(vtk_dir) && ok;
+        ok = ok && write_text(vtk_dir, "net.vtk", av_vtk_net(result));
+        ok = ok && write_text(vtk_dir, "snow.vtk", av_vtk_snow(result));
+    }
+    return ok;
+}
+
+/* Progress on stderr: one line per whole percent. */
+static int progress(void *ctx, double fraction, double eta_s) {
+    int *last = ctx, pct = (int)(fraction * 100.0);
+    if (pct != *last) {
+        *last = pct;
+        fprintf(stderr, "avanet: %3d%% done, about %.0f s left\n", pct, eta_s > 0 ? eta_s : 0);
+    }
+    return 0;
+}
+
+static int status_code(const cJSON *result) {
+    const cJSON *st = cJSON_GetObjectItemCaseSensitive(result, "status");
+    if (cJSON_IsString(st) && strcmp(st->valuestring, "ok") == 0) return AV_EXIT_OK;
+    if (cJSON_IsString(st) && strcmp(st->valuestring, "unstable") == 0) return AV_EXIT_UNSTABLE;
     return AV_EXIT_INTERNAL;
+}
+
+int av_cmd_run(int argc, char **argv) {
+    const char *design = NULL, *out_path = NULL, *vtk_dir = NULL, *csv_dir = NULL;
+    int quiet = 0, bad = 0;
+    for (int i = 1; i < argc && !bad; i++) {
+        const char *a = argv[i];
+        int has_value = i + 1 < argc;
+        if (strcmp(a, "-o") == 0 && has_value)
+            out_path = argv[++i];
+        else if (strcmp(a, "--vtk") == 0 && has_value)
+            vtk_dir = argv[++i];
+        else if (strcmp(a, "--csv") == 0 && has_value)
+            csv_dir = argv[++i];
+        else if (strcmp(a, "--quiet") == 0)
+            quiet = 1;
+        else if (!design && (a[0] != '-' || strcmp(a, "-") == 0))
+            design = a;
+        else
+            bad = 1; /* unknown option, missing value or a second design */
+    }
+    if (!design || bad) {
+        fputs("usage: avanet run DESIGN.json [-o RESULT.json] [--vtk DIR] [--csv DIR]"
+              " [--quiet]\n",
+              stderr);
+        return AV_EXIT_INPUT;
+    }
+    size_t len;
+    char *text = read_design(design, &len);
+    if (!text) return AV_EXIT_INTERNAL;
+    int last = -1, code;
+    av_hooks hooks = {progress, &last};
+    av_errors e;
+    av_errors_init(&e);
+    cJSON *result = NULL;
+    int rc = av_run_json(text, len, quiet ? NULL : &hooks, &result, &e);
+    if (rc == AV_EINPUT) {
+        code = report_errors(&e, is_json(text, len));
+        goto cleanup;
+    }
+    if (rc != AV_OK) {
+        fprintf(stderr, "avanet: %s\n", e.count ? av_errors_first_message(&e) : "run failed");
+        code = AV_EXIT_INTERNAL;
+        goto cleanup;
+    }
+    code = status_code(result);
+    FILE *out = out_path ? fopen(out_path, "wb") : stdout;
+    int ok = out && print_json(out, result);
+    if (out && out != stdout) ok = fclose(out) == 0 && ok;
+    if (!ok) {
+        fprintf(stderr, "avanet: cannot write %s: %s\n", out_path ? out_path : "stdout",
+                strerror(errno));
+        code = AV_EXIT_INTERNAL;
+    }
+    if (!exports(result, csv_dir, vtk_dir)) code = AV_EXIT_INTERNAL;
+cleanup:
+    cJSON_Delete(result);
+    av_errors_free(&e);
+    free(text);
+    return code;
 }

@@ -1,0 +1,272 @@
+/*
+ * result.c — the result JSON of API.md ("Result") from a solved scene.
+ *
+ * The writer never prints NaN or infinity: a non-finite number is written as null, the
+ * first such place is named in "messages", and the status becomes "failed" (a solver
+ * that produced one has failed internally, whatever it said).
+ * Deliberate nulls: the utilisation of a wire whose kind has no breaking load, and
+ * summary.max_utilisation when no wire has one.
+ * numerics.mass_scaling is written for the dynamic integrator only.
+ */
+#include "avanet/design.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+typedef struct writer {
+    int fail;                /* an allocation failed */
+    int non_finite;          /* how many non-finite numbers were replaced by null */
+    char first[AV_PATH_MAX]; /* where the first one was */
+} writer;
+
+static cJSON *checked(writer *w, cJSON *item) {
+    if (!item) w->fail = 1;
+    return item;
+}
+
+static cJSON *number(writer *w, double x, const char *where) {
+    if (isfinite(x)) return checked(w, cJSON_CreateNumber(x));
+    if (w->non_finite++ == 0) snprintf(w->first, sizeof w->first, "%s", where);
+    return checked(w, cJSON_CreateNull());
+}
+
+static void put(writer *w, cJSON *o, const char *key, cJSON *item) {
+    if (!o || !item || !cJSON_AddItemToObject(o, key, item)) {
+        cJSON_Delete(item);
+        w->fail = 1;
+    }
+}
+
+static void push(writer *w, cJSON *a, cJSON *item) {
+    if (!a || !item || !cJSON_AddItemToArray(a, item)) {
+        cJSON_Delete(item);
+        w->fail = 1;
+    }
+}
+
+static void put_num(writer *w, cJSON *o, const char *key, double x, const char *where) {
+    char p[AV_PATH_MAX];
+    av_path_key(p, where, key);
+    put(w, o, key, number(w, x, p));
+}
+
+static cJSON *obj(writer *w, cJSON *parent, const char *key) {
+    cJSON *o = checked(w, cJSON_CreateObject());
+    put(w, parent, key, o);
+    return o;
+}
+
+static cJSON *num_array(writer *w, const double *x, int n, const char *where) {
+    cJSON *a = checked(w, cJSON_CreateArray());
+    for (int i = 0; i < n && x; i++) {
+        char p[AV_PATH_MAX];
+        av_path_index(p, where, i);
+        push(w, a, number(w, x[i], p));
+    }
+    return a;
+}
+
+static cJSON *int_array(writer *w, const int *x, int n) {
+    cJSON *a = checked(w, cJSON_CreateArray());
+    for (int i = 0; i < n && x; i++)
+        push(w, a, checked(w, cJSON_CreateNumber(x[i])));
+    return a;
+}
+
+static cJSON *vec3_array(writer *w, const double (*x)[3], int n, const char *where) {
+    cJSON *a = checked(w, cJSON_CreateArray());
+    for (int i = 0; i < n && x; i++) {
+        char p[AV_PATH_MAX];
+        av_path_index(p, where, i);
+        push(w, a, num_array(w, x[i], 3, p));
+    }
+    return a;
+}
+
+/* A field [i2 * n3 + i3] as nested arrays [i2][i3]. */
+static cJSON *field(writer *w, const double *x, int n2, int n3, const char *where) {
+    cJSON *a = checked(w, cJSON_CreateArray());
+    for (int i = 0; i < n2 && x; i++) {
+        char p[AV_PATH_MAX];
+        av_path_index(p, where, i);
+        push(w, a, num_array(w, x + (size_t)i * n3, n3, p));
+    }
+    return a;
+}
+
+static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_result *r) {
+    cJSON *o = obj(w, root, "numerics");
+    int cells[2] = {r->numerics.n2, r->numerics.n3},
+        quad[2] = {r->numerics.n_theta, r->numerics.n_mu};
+    put(w, o, "cells", int_array(w, cells, 2));
+    put(w, o, "faces", checked(w, cJSON_CreateNumber(r->numerics.faces)));
+    put(w, o, "quadrature", int_array(w, quad, 2));
+    put_num(w, o, "time_step_s", r->numerics.time_step_s, "/numerics");
+    put(w, o, "steps", checked(w, cJSON_CreateNumber((double)r->numerics.steps)));
+    put(w, o, "iterations", checked(w, cJSON_CreateNumber((double)r->numerics.iterations)));
+    put_num(w, o, "max_residual", r->numerics.max_residual, "/numerics");
+    put_num(w, o, "wall_s", r->numerics.wall_s, "/numerics");
+    if (s && s->integrator == AV_INTEGRATOR_DYNAMIC)
+        put_num(w, o, "mass_scaling", r->numerics.mass_scaling, "/numerics");
+}
+
+static int any_breaking_load(const av_scene *s) {
+    return s && s->net.present &&
+           (s->net.wire.breaking_load_n > 0 || s->net.perimeter.breaking_load_n > 0);
+}
+
+static void add_summary(writer *w, cJSON *root, const av_scene *s, const av_result *r) {
+    cJSON *o = obj(w, root, "summary");
+    put_num(w, o, "structure_force_n", r->summary.structure_force_n, "/summary");
+    put_num(w, o, "force_per_metre_n_m", r->summary.force_per_metre_n_m, "/summary");
+    put_num(w, o, "max_wire_tension_n", r->summary.max_wire_tension_n, "/summary");
+    if (s && !any_breaking_load(s))
+        put(w, o, "max_utilisation", checked(w, cJSON_CreateNull()));
+    else
+        put_num(w, o, "max_utilisation", r->summary.max_utilisation, "/summary");
+    put_num(w, o, "max_deflection_m", r->summary.max_deflection_m, "/summary");
+    put_num(w, o, "min_bond_fraction", r->summary.min_bond_fraction, "/summary");
+    cJSON *c = obj(w, o, "classic");
+    const av_classic *k = &r->summary.classic;
+    put(w, c, "method", checked(w, cJSON_CreateString("Swiss guideline S'_N")));
+    put_num(w, c, "creep_factor_k", k->creep_factor_k, "/summary/classic");
+    put_num(w, c, "glide_factor_n", k->glide_factor_n, "/summary/classic");
+    put_num(w, c, "force_per_metre_n_m", k->force_per_metre_n_m, "/summary/classic");
+    put_num(w, c, "ratio", k->ratio, "/summary/classic");
+}
+
+static void add_net(writer *w, cJSON *root, const av_scene *s, const av_result *r) {
+    cJSON *o = obj(w, root, "net");
+    int n = r->net.n_nodes, m = r->net.n_wires;
+    put(w, o, "nodes_m", vec3_array(w, (const double(*)[3])r->net.nodes_m, n, "/net/nodes_m"));
+    put(w, o, "initial_nodes_m",
+        vec3_array(w, (const double(*)[3])r->net.initial_nodes_m, n, "/net/initial_nodes_m"));
+    put(w, o, "fixed", int_array(w, r->net.fixed, r->net.n_fixed));
+    cJSON *wires = checked(w, cJSON_CreateArray()), *kind = checked(w, cJSON_CreateArray());
+    cJSON *util = checked(w, cJSON_CreateArray());
+    for (int i = 0; i < m && r->net.wires; i++) {
+        push(w, wires, int_array(w, r->net.wires[i], 2));
+        av_wire_kind k = r->net.wire_kind ? r->net.wire_kind[i] : AV_WIRE_MESH;
+        push(w, kind,
+             checked(w, cJSON_CreateString(k == AV_WIRE_PERIMETER ? "perimeter" : "mesh")));
+        const av_wire_prop *prop =
+            s ? (k == AV_WIRE_PERIMETER ? &s->net.perimeter : &s->net.wire) : NULL;
+        char p[AV_PATH_MAX];
+        av_path_index(p, "/net/utilisation", i);
+        if ((prop && !(prop->breaking_load_n > 0)) || !r->net.utilisation)
+            push(w, util, checked(w, cJSON_CreateNull()));
+        else
+            push(w, util, number(w, r->net.utilisation[i], p));
+    }
+    put(w, o, "wires", wires);
+    put(w, o, "wire_kind", kind);
+    put(w, o, "tension_n", num_array(w, r->net.tension_n, m, "/net/tension_n"));
+    put(w, o, "utilisation", util);
+}
+
+static void add_fixed_and_poles(writer *w, cJSON *root, const av_result *r) {
+    cJSON *fp = checked(w, cJSON_CreateArray());
+    put(w, root, "fixed_points", fp);
+    for (int i = 0; i < r->n_fixed_points && r->fixed_points; i++) {
+        const av_fixed_point *f = &r->fixed_points[i];
+        char p[AV_PATH_MAX], q[AV_PATH_MAX];
+        av_path_index(p, "/fixed_points", i);
+        cJSON *o = checked(w, cJSON_CreateObject());
+        put(w, o, "node", checked(w, cJSON_CreateNumber(f->node)));
+        av_path_key(q, p, "position_m");
+        put(w, o, "position_m", num_array(w, f->position_m, 3, q));
+        av_path_key(q, p, "force_n");
+        put(w, o, "force_n", num_array(w, f->force_n, 3, q));
+        push(w, fp, o);
+    }
+    cJSON *poles = checked(w, cJSON_CreateArray());
+    put(w, root, "poles", poles);
+    for (int i = 0; i < r->n_poles && r->poles; i++) {
+        const av_pole_result *pr = &r->poles[i];
+        char p[AV_PATH_MAX], q[AV_PATH_MAX];
+        av_path_index(p, "/poles", i);
+        cJSON *o = checked(w, cJSON_CreateObject());
+        put_num(w, o, "x2_m", pr->x2_m, p);
+        put_num(w, o, "force_n", pr->force_n, p);
+        put_num(w, o, "line_of_action_m", pr->line_of_action_m, p);
+        av_path_key(q, p, "profile_n");
+        put(w, o, "profile_n", num_array(w, pr->profile_n, pr->n_profile, q));
+        push(w, poles, o);
+    }
+}
+
+static void add_snow_history_balance(writer *w, cJSON *root, const av_result *r) {
+    cJSON *o = obj(w, root, "snow");
+    int n2 = r->snow.n2, n3 = r->snow.n3;
+    put(w, o, "x2_m", num_array(w, r->snow.x2_m, n2, "/snow/x2_m"));
+    put(w, o, "x3_m", num_array(w, r->snow.x3_m, n3, "/snow/x3_m"));
+    put(w, o, "displacement_m", field(w, r->snow.displacement_m, n2, n3, "/snow/displacement_m"));
+    put(w, o, "velocity_m_s", field(w, r->snow.velocity_m_s, n2, n3, "/snow/velocity_m_s"));
+    put(w, o, "bond_fraction", field(w, r->snow.bond_fraction, n2, n3, "/snow/bond_fraction"));
+    cJSON *h = obj(w, root, "history");
+    int n = r->history.n;
+    put(w, h, "time_s", num_array(w, r->history.time_s, n, "/history/time_s"));
+    put(w, h, "structure_force_n",
+        num_array(w, r->history.structure_force_n, n, "/history/structure_force_n"));
+    put(w, h, "max_deflection_m",
+        num_array(w, r->history.max_deflection_m, n, "/history/max_deflection_m"));
+    put(w, h, "base_friction_n",
+        num_array(w, r->history.base_friction_n, n, "/history/base_friction_n"));
+    cJSON *b = obj(w, root, "balance");
+    put_num(w, b, "driving_n", r->balance.driving_n, "/balance");
+    put_num(w, b, "held_n", r->balance.held_n, "/balance");
+    put_num(w, b, "relative_error", r->balance.relative_error, "/balance");
+}
+
+cJSON *av_result_to_json(const av_scene *s, const av_result *r, const char *design_sha256) {
+    static const char *const status_names[] = {"ok", "unstable", "failed"};
+    writer w = {0};
+    cJSON *root = cJSON_CreateObject();
+    if (!root) return NULL;
+    put(&w, root, "schema", cJSON_CreateString("avanet.result/1"));
+    put(&w, root, "solver", cJSON_CreateString(AV_SOLVER_NAME));
+    put(&w, root, "design_sha256",
+        design_sha256 ? cJSON_CreateString(design_sha256) : cJSON_CreateNull());
+    /* status and messages are filled in last: the guard may change them */
+    put(&w, root, "status", cJSON_CreateNull());
+    cJSON *messages = checked(&w, cJSON_CreateArray());
+    put(&w, root, "messages", messages);
+    cJSON *effects = checked(&w, cJSON_CreateArray());
+    put(&w, root, "effects", effects);
+    for (int i = 0; i < r->n_effects && i < AV_MAX_EFFECTS; i++) {
+        char p[AV_PATH_MAX];
+        av_path_index(p, "/effects", i);
+        cJSON *e = checked(&w, cJSON_CreateObject());
+        put(&w, e, "name",
+            checked(&w, cJSON_CreateString(r->effects[i].name ? r->effects[i].name : "")));
+        put_num(&w, e, "time_s", r->effects[i].time_s, p);
+        push(&w, effects, e);
+    }
+    add_numerics(&w, root, s, r);
+    add_summary(&w, root, s, r);
+    add_net(&w, root, s, r);
+    add_fixed_and_poles(&w, root, r);
+    add_snow_history_balance(&w, root, r);
+
+    for (int i = 0; i < r->n_messages && i < AV_MAX_MESSAGES; i++)
+        push(&w, messages, checked(&w, cJSON_CreateString(r->messages[i])));
+    int status = (int)r->status >= 0 && (int)r->status <= 2 ? (int)r->status : AV_STATUS_FAILED;
+    if (w.non_finite) {
+        char msg[AV_PATH_MAX + 96];
+        snprintf(msg, sizeof msg, "internal: %d non-finite numbers written as null (first at %s)",
+                 w.non_finite, w.first);
+        push(&w, messages, checked(&w, cJSON_CreateString(msg)));
+        status = AV_STATUS_FAILED;
+    }
+    cJSON *st = cJSON_CreateString(status_names[status]);
+    if (!st || !cJSON_ReplaceItemInObjectCaseSensitive(root, "status", st)) {
+        cJSON_Delete(st);
+        w.fail = 1;
+    }
+    if (w.fail) {
+        cJSON_Delete(root);
+        return NULL;
+    }
+    return root;
+}

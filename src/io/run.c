@@ -1,0 +1,57 @@
+/*
+ * run.c — one design from text to result JSON (av_run_json, avanet/design.h): parse,
+ * validate, solve, add the classic comparison, write. Shared by `avanet run` and the
+ * service's workers.
+ */
+#include "avanet/design.h"
+
+#include <stdlib.h>
+
+#include "avanet/classic.h"
+#include "design_internal.h"
+
+int av_run_json(const char *text, size_t len, const av_hooks *hooks, cJSON **result, av_errors *e) {
+    int rc = AV_OK;
+    char *canonical = NULL;
+    av_scene scene = {0};
+    av_result r = {0};
+    *result = NULL;
+    cJSON *root = av_json_parse(text, len, e);
+    if (!root) return AV_EINPUT;
+    rc = av_design_from_json(root, &scene, e);
+    if (rc != AV_OK) goto cleanup;
+    canonical = av_design_canonical_scene(root, &scene);
+    if (!canonical) {
+        rc = AV_ENOMEM;
+        av_errors_add(e, "", "out of memory writing the canonical design");
+        goto cleanup;
+    }
+    char key[65];
+    av_design_key(canonical, key);
+    rc = av_solve(&scene, hooks, &r);
+    if (rc == AV_EINPUT) {
+        /* the scene passed validation but could not be built: the solver says why */
+        for (int i = 0; i < r.n_messages && i < AV_MAX_MESSAGES; i++)
+            av_errors_add(e, "", "%s", r.messages[i]);
+        if (r.n_messages == 0) av_errors_add(e, "", "the solver could not build this scene");
+        goto cleanup;
+    }
+    if (rc == AV_ECANCEL) goto cleanup;
+    if (rc != AV_OK) {
+        av_errors_add(e, "", "internal error %d in the solver%s%s", rc, r.n_messages ? ": " : "",
+                      r.n_messages ? r.messages[0] : "");
+        goto cleanup;
+    }
+    r.summary.classic = av_classic_of_scene(&scene, r.summary.force_per_metre_n_m);
+    *result = av_result_to_json(&scene, &r, key);
+    if (!*result) {
+        rc = AV_ENOMEM;
+        av_errors_add(e, "", "out of memory writing the result");
+    }
+cleanup:
+    av_result_release(&r);
+    av_scene_release(&scene);
+    free(canonical);
+    cJSON_Delete(root);
+    return rc;
+}
