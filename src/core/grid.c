@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "avanet/cells.h"
 #include "model.h"
 
 double av_now(void) {
@@ -23,15 +24,9 @@ double av_now(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-int av_layer_rows(const av_layer *layer, double cell_m) {
-    double h = layer->thickness_m;
-    int n = (int)ceil(h / cell_m - 1e-9);
-    if (n < 1) n = 1;
-    double r_e = av_rve_radius_m(layer);
-    for (int k = n + 1; k <= 4; k++) {
-        if (h / k > 1.01 * r_e) n = k;
-    }
-    return n;
+/* Rows of a layer: the rule shared with the design validator (cells.h). */
+static int rows_of(const av_layer *layer, double cell_m) {
+    return av_layer_rows(layer->thickness_m, cell_m, av_rve_radius_m(layer));
 }
 
 int av_scene_one_column(const av_scene *s) {
@@ -39,9 +34,7 @@ int av_scene_one_column(const av_scene *s) {
 }
 
 int av_scene_columns(const av_scene *s) {
-    if (av_scene_one_column(s)) return 1;
-    int n = (int)ceil(s->width_m / s->cell_m - 1e-9);
-    return n < 1 ? 1 : n;
+    return av_scene_one_column(s) ? 1 : av_grid_columns(s->width_m, s->cell_m);
 }
 
 /* Shear viscosity (or modulus for elastic bonds) of an intact layer: what "weaker" means. */
@@ -158,7 +151,7 @@ static int build_cells(av_model *m) {
     const av_scene *s = m->scene;
     m->n3 = 0;
     for (int l = 0; l < s->n_layers; l++)
-        m->n3 += av_layer_rows(&s->layers[l], s->cell_m);
+        m->n3 += rows_of(&s->layers[l], s->cell_m);
     m->n2 = av_scene_columns(s);
     m->w_e = s->width_m / m->n2;
     m->n_cells = m->n2 * m->n3;
@@ -190,7 +183,7 @@ static int build_cells(av_model *m) {
     int r = 0;
     double z = 0.0;
     for (int l = 0; l < s->n_layers; l++) {
-        int n = av_layer_rows(&s->layers[l], s->cell_m);
+        int n = rows_of(&s->layers[l], s->cell_m);
         double h = s->layers[l].thickness_m / n;
         for (int k = 0; k < n; k++, r++) {
             m->row_h[r] = h;

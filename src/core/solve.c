@@ -180,7 +180,7 @@ static void fill_results(av_result *r, const av_model *m, double dt_last) {
     r->summary.structure_force_n = h.poles + h.fixed;
     r->summary.force_per_metre_n_m = r->summary.structure_force_n / s->width_m;
     r->summary.max_deflection_m = max_deflection(m);
-    av_classic_compute(s, r->summary.force_per_metre_n_m, &r->summary.classic);
+    r->summary.classic = av_classic_of_scene(s, r->summary.force_per_metre_n_m);
     r->balance.driving_n = h.driving;
     r->balance.held_n = h.poles + h.fixed + h.friction + h.walls;
     r->balance.relative_error =
