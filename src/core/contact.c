@@ -14,16 +14,24 @@
 
 #define AV_CONTACT_EPS_M 1e-9
 
-/* Node whose section holds the centre of cell c, nearest first; -1 if none. */
+/* Node whose section holds the centre of cell c, the nearest where sections overlap; -1
+ * if none. Ties (within a nanometre) go to the node nearer the middle of the snowpack,
+ * then the lower one, so that a symmetric design stays symmetric. */
 static int owner_of(const av_model *m, int c, const double (*x)[3]) {
-    double half = 0.5 * m->scene->net.contact_size_m;
+    double half = 0.5 * m->scene->net.contact_size_m, mid = 0.5 * m->scene->width_m;
     double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c), best = INFINITY;
     int owner = -1;
     for (int j = 0; j < m->net.n_nodes; j++) {
         double d2 = fabs(x[j][1] - c2), d3 = fabs(x[j][2] - c3);
-        if (d2 > half || d3 > half) continue;
-        double d = d2 * d2 + d3 * d3;
-        if (d < best) {
+        if (d2 > half + AV_CONTACT_EPS_M || d3 > half + AV_CONTACT_EPS_M) continue;
+        double d = sqrt(d2 * d2 + d3 * d3);
+        int better = d < best - AV_CONTACT_EPS_M;
+        if (!better && d <= best + AV_CONTACT_EPS_M) {
+            double cj = fabs(x[j][1] - mid), co = fabs(x[owner][1] - mid);
+            better = cj < co - AV_CONTACT_EPS_M ||
+                     (cj <= co + AV_CONTACT_EPS_M && x[j][2] < x[owner][2] - AV_CONTACT_EPS_M);
+        }
+        if (better) {
             best = d;
             owner = j;
         }

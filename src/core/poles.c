@@ -18,12 +18,14 @@ int av_poles_block(av_model *m, char *msg, size_t msg_len) {
                      pole->x2_m, s->width_m);
             return AV_EINPUT;
         }
-        int j_axis = (int)floor(pole->x2_m / m->w_e);
-        if (j_axis >= m->n2) j_axis = m->n2 - 1;
+        /* the column(s) nearest the axis: both when the axis is on their common edge */
+        double near = INFINITY;
+        for (int j = 0; j < m->n2; j++)
+            near = fmin(near, fabs((j + 0.5) * m->w_e - pole->x2_m));
         for (int j = 0; j < m->n2; j++) {
-            double xc = (j + 0.5) * m->w_e;
-            int inside = fabs(xc - pole->x2_m) <= 0.5 * pole->width_m + 1e-12;
-            if (!inside && j != j_axis) continue;
+            double off = fabs((j + 0.5) * m->w_e - pole->x2_m);
+            int inside = off <= 0.5 * pole->width_m + 1e-9;
+            if (!inside && off > near + 1e-9) continue;
             for (int r = 0; r < m->n3 && m->row_z[r] < pole->height_m; r++) {
                 int c = j * m->n3 + r;
                 m->blocked[c] = 1;

@@ -1,0 +1,253 @@
+/*
+ * test_scene.c — the coupled scene solver against closed forms and balances
+ * (DESIGN.md sections 3-8): creep of an unobstructed column against the analytic viscous
+ * profile, glide, global balance, symmetry, the effects a scene runs, and the
+ * quasi-static and dynamic integrators reaching the same static state.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "avanet/design.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static cJSON *load(const char *path) {
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    static char buf[1 << 16];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    cJSON *j = cJSON_Parse(buf);
+    assert_non_null(j);
+    return j;
+}
+
+static cJSON *section(cJSON *j, const char *key) {
+    cJSON *s = cJSON_GetObjectItemCaseSensitive(j, key);
+    assert_non_null(s);
+    return s;
+}
+
+static void set_number(cJSON *obj, const char *key, double v) {
+    cJSON_DeleteItemFromObjectCaseSensitive(obj, key);
+    cJSON_AddNumberToObject(obj, key, v);
+}
+
+static void set_string(cJSON *obj, const char *key, const char *v) {
+    cJSON_DeleteItemFromObjectCaseSensitive(obj, key);
+    cJSON_AddStringToObject(obj, key, v);
+}
+
+/* Parse and solve a design; the scene and result are the caller's to release. */
+static void solve(const cJSON *design, av_scene *s, av_result *r) {
+    av_errors e;
+    av_errors_init(&e);
+    int rc = av_design_from_json(design, s, &e);
+    if (rc != AV_OK)
+        fprintf(stderr, "design: %s %s\n", av_errors_first_path(&e), av_errors_first_message(&e));
+    av_errors_free(&e);
+    assert_int_equal(rc, AV_OK);
+    assert_int_equal(av_solve(s, NULL, r), AV_OK);
+}
+
+static void assert_finite_result(const av_result *r) {
+    int nc = r->snow.n2 * r->snow.n3;
+    for (int c = 0; c < nc; c++) {
+        assert_true(isfinite(r->snow.displacement_m[c]));
+        assert_true(isfinite(r->snow.velocity_m_s[c]));
+        assert_true(isfinite(r->snow.bond_fraction[c]));
+    }
+    for (int w = 0; w < r->net.n_wires; w++)
+        assert_true(isfinite(r->net.tension_n[w]));
+    assert_true(isfinite(r->balance.relative_error));
+}
+
+/* Analytic steady creep velocity of a layered column at height z: the shear stress is
+ * statically determined, tau(z) = g sin psi * (mass above z per area), and dv/dz = tau/mu_v
+ * with mu_v = C_h eta / 15, C_h = beta0^2, beta0 = n_c rho / rho_ice. */
+static double column_velocity(const av_scene *s, double z) {
+    double g1 = 9.81 * sin(s->slope_deg * M_PI / 180.0), v = 0.0, z0 = 0.0;
+    for (int l = 0; l < s->n_layers; l++) {
+        const av_layer *ly = &s->layers[l];
+        double above = 0.0;
+        for (int k = l + 1; k < s->n_layers; k++)
+            above += s->layers[k].density_kg_m3 * s->layers[k].thickness_m;
+        double beta0 = ly->coordination * ly->density_kg_m3 / AV_RHO_ICE_KG_M3;
+        double mu = beta0 * beta0 * ly->ice.viscosity_pa_s / 15.0;
+        double top = z0 + ly->thickness_m, zz = z < top ? z : top, d = zz - z0;
+        /* tau = g1 (above + rho (top - z)) integrated from z0 to zz */
+        v += g1 / mu * (above * d + ly->density_kg_m3 * (top * d - 0.5 * (zz * zz - z0 * z0)));
+        if (z <= top) break;
+        z0 = top;
+    }
+    return v;
+}
+
+/* Largest deviation from the analytic profile, relative to the largest velocity. */
+static double column_error(const char *path, const char *accuracy, double cell_m) {
+    cJSON *d = load(path);
+    cJSON *sim = section(d, "simulation");
+    set_string(sim, "accuracy", accuracy);
+    if (cell_m > 0) set_number(sim, "cell_m", cell_m);
+    av_scene s;
+    av_result r;
+    solve(d, &s, &r);
+    assert_int_equal(r.status, AV_STATUS_OK);
+    assert_int_equal(r.snow.n2, 1);
+    double err = 0.0, vmax = 0.0;
+    for (int k = 0; k < r.snow.n3; k++) {
+        double va = column_velocity(&s, r.snow.x3_m[k]);
+        err = fmax(err, fabs(r.snow.velocity_m_s[k] - va));
+        vmax = fmax(vmax, va);
+    }
+    assert_true(r.balance.relative_error < 1e-6);
+    av_result_release(&r);
+    av_scene_release(&s);
+    cJSON_Delete(d);
+    return err / vmax;
+}
+
+static void test_column_creep_one_layer(void **state) {
+    (void)state;
+    const char *p = "cases/reference/column_one_layer.json";
+    double e_std = column_error(p, "standard", 0);
+    assert_true(e_std < 0.01);
+    double e1 = column_error(p, "standard", 0.2), e2 = column_error(p, "standard", 0.1),
+           e3 = column_error(p, "standard", 0.05);
+    assert_true(e2 < e1 && e3 < e2);
+    /* the scheme is second order: halving the cells divides the error by about four */
+    assert_true(e1 / e2 > 3.0 && e2 / e3 > 3.0);
+}
+
+static void test_column_creep_two_layers(void **state) {
+    (void)state;
+    const char *p = "cases/reference/column_two_layers.json";
+    assert_true(column_error(p, "standard", 0) < 0.01);
+    double e1 = column_error(p, "standard", 0.2), e2 = column_error(p, "standard", 0.1);
+    assert_true(e2 < e1);
+}
+
+static void test_glide_unstable(void **state) {
+    (void)state;
+    cJSON *d = load("cases/reference/glide_unstable.json");
+    av_scene s;
+    av_result r;
+    solve(d, &s, &r);
+    assert_int_equal(r.status, AV_STATUS_UNSTABLE);
+    assert_true(r.n_messages >= 1);
+    assert_non_null(strstr(r.messages[0], "glide"));
+    assert_finite_result(&r);
+    av_result_release(&r);
+    av_scene_release(&s);
+    cJSON_Delete(d);
+}
+
+static int has_effect(const av_result *r, const char *name) {
+    for (int i = 0; i < r->n_effects; i++)
+        if (strcmp(r->effects[i].name, name) == 0) return 1;
+    return 0;
+}
+
+static void test_no_structure_one_column(void **state) {
+    (void)state;
+    cJSON *d = load("cases/reference/column_one_layer.json");
+    set_string(section(d, "snowpack"), "sides", "free");
+    av_scene s;
+    av_result r;
+    solve(d, &s, &r);
+    assert_int_equal(r.numerics.n2, 1);
+    assert_true(has_effect(&r, "snow_creep"));
+    assert_false(has_effect(&r, "net"));
+    assert_false(has_effect(&r, "poles"));
+    assert_false(has_effect(&r, "contact"));
+    av_result_release(&r);
+    av_scene_release(&s);
+    cJSON_Delete(d);
+}
+
+/* Every reference scene: finite, balanced along k1, effects as the scene calls for. */
+static void test_reference_balance(void **state) {
+    (void)state;
+    const char *cases[] = {"cases/reference/column_one_layer.json",
+                           "cases/reference/column_two_layers.json",
+                           "cases/reference/poles_only.json", "cases/reference/two_span.json",
+                           "cases/reference/symmetric.json"};
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        cJSON *d = load(cases[i]);
+        av_scene s;
+        av_result r;
+        solve(d, &s, &r);
+        assert_int_equal(r.status, AV_STATUS_OK);
+        assert_finite_result(&r);
+        if (r.balance.relative_error >= 1e-6)
+            fprintf(stderr, "%s: balance %g\n", cases[i], r.balance.relative_error);
+        assert_true(r.balance.relative_error < 1e-6);
+        assert_int_equal(has_effect(&r, "net"), s.net.present);
+        assert_int_equal(has_effect(&r, "poles"), s.n_poles > 0);
+        av_result_release(&r);
+        av_scene_release(&s);
+        cJSON_Delete(d);
+    }
+}
+
+/* A design symmetric about x2 = w/2 gives mirrored pole forces and wire tensions. */
+static void test_symmetry(void **state) {
+    (void)state;
+    cJSON *d = load("cases/reference/symmetric.json");
+    /* mirror images agree to the equilibrium tolerance: make it tight */
+    set_number(section(d, "simulation"), "tolerance", 1e-10);
+    av_scene s;
+    av_result r;
+    solve(d, &s, &r);
+    assert_int_equal(r.status, AV_STATUS_OK);
+    assert_int_equal(r.n_poles, 2);
+    double f0 = r.poles[0].force_n, f1 = r.poles[1].force_n;
+    assert_true(f0 > 0.0);
+    assert_true(fabs(f0 - f1) <= 1e-9 * fabs(f0));
+    double w = s.width_m, tmax = r.summary.max_wire_tension_n;
+    assert_true(tmax > 0.0);
+    /* each wire has a mirror image: same tension */
+    for (int a = 0; a < r.net.n_wires; a++) {
+        const double *pa = r.net.initial_nodes_m[r.net.wires[a][0]];
+        const double *pb = r.net.initial_nodes_m[r.net.wires[a][1]];
+        int found = 0;
+        for (int b = 0; b < r.net.n_wires && !found; b++) {
+            const double *qa = r.net.initial_nodes_m[r.net.wires[b][0]];
+            const double *qb = r.net.initial_nodes_m[r.net.wires[b][1]];
+            int m1 = fabs(w - pa[1] - qa[1]) < 1e-9 && fabs(pa[2] - qa[2]) < 1e-9 &&
+                     fabs(w - pb[1] - qb[1]) < 1e-9 && fabs(pb[2] - qb[2]) < 1e-9;
+            int m2 = fabs(w - pa[1] - qb[1]) < 1e-9 && fabs(pa[2] - qb[2]) < 1e-9 &&
+                     fabs(w - pb[1] - qa[1]) < 1e-9 && fabs(pb[2] - qa[2]) < 1e-9;
+            if (m1 || m2) {
+                found = 1;
+                assert_true(fabs(r.net.tension_n[a] - r.net.tension_n[b]) <= 1e-9 * tmax);
+            }
+        }
+        assert_true(found);
+    }
+    av_result_release(&r);
+    av_scene_release(&s);
+    cJSON_Delete(d);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_column_creep_one_layer),
+        cmocka_unit_test(test_column_creep_two_layers),
+        cmocka_unit_test(test_glide_unstable),
+        cmocka_unit_test(test_no_structure_one_column),
+        cmocka_unit_test(test_reference_balance),
+        cmocka_unit_test(test_symmetry),
+    };
+    return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
+}
