@@ -4,8 +4,10 @@
  * contact moving with their node (55) as one body. The time step is found from the
  * critical step 2 / omega_max, bounded with the same stiffness bound that sets the
  * fictitious masses of dynamic relaxation (a Gershgorin bound, so the estimate is safe).
- * A mass-proportional damping, critical at the estimated lowest frequency, lets a short
- * scene settle on its static state.
+ * A mass-proportional damping lets a short scene settle on its static state. It follows
+ * the frequency of the motion that is going on (Underwood's adaptive estimate, the
+ * Rayleigh quotient of the last increment: omega^2 = -dr.dx / dx.M.dx) and is critical
+ * there, so the slow sag of a net and the fast shear of the snow both die out quickly.
  */
 #include <math.h>
 #include <stdio.h>
@@ -82,9 +84,9 @@ int av_dynamic_init(av_model *m, av_work *w, av_dynamic *dyn) {
     double omega_max = sqrt(w2max > 0.0 ? w2max : 1.0);
     dyn->dt_critical = 2.0 / omega_max;
     dyn->dt = AV_DYN_SAFETY * dyn->dt_critical;
-    /* the lowest mode of a chain of N equal elements is about omega_max * pi / (2 N) */
+    dyn->omega_max = omega_max;
+    /* start critical for the lowest mode of a chain of N equal elements, omega_max pi / 2N */
     int chain = m->n2 > m->n3 ? m->n2 : m->n3;
-    if (m->has_net && m->net.n_nodes > chain * chain) chain = (int)sqrt((double)m->net.n_nodes);
     dyn->damping = 2.0 * omega_max * M_PI / (2.0 * (chain + 1));
     return AV_OK;
 }
@@ -93,6 +95,19 @@ void av_dynamic_release(av_dynamic *dyn) {
     free(dyn->vcell);
     free(dyn->vnode);
     memset(dyn, 0, sizeof *dyn);
+}
+
+/* Damping critical at the frequency of the current motion (Rayleigh quotient of the
+ * step's increment), bounded by the highest frequency of the mesh. */
+static void adapt_damping(const av_model *m, av_work *w, av_dynamic *dyn) {
+    double num = 0.0, den = 0.0;
+    for (int i = 0; i < m->n_dof; i++) {
+        num -= (w->r[i] - w->k[i]) * w->x[i];
+        den += w->mass[i] * w->x[i] * w->x[i];
+    }
+    if (den <= 0.0 || num <= 0.0) return;
+    double omega = sqrt(num / den);
+    dyn->damping = 2.0 * fmin(omega, dyn->omega_max);
 }
 
 /* Cell forces as the contact sees them: what is left after the body's own acceleration. */
@@ -109,7 +124,7 @@ int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, 
     memset(st, 0, sizeof *st);
     long n = (long)ceil(span_s / dyn->dt - 1e-9);
     if (n < 1) n = 1;
-    double h = span_s / n, c = dyn->damping;
+    double h = span_s / n;
     double bound = 10.0 * (m->scene->length_m + m->scene->width_m);
     /* forces of the current state: the committed stresses (a vanishing step) */
     m->dt = 1e-12;
@@ -123,9 +138,11 @@ int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, 
         }
         dof_masses(m, dyn, w->mass);
         dof_velocities(m, dyn, w->mass, w->v);
+        double c = dyn->damping;
         for (int i = 0; i < m->n_dof; i++) {
             double a = w->mass[i] > 0.0 ? w->r[i] / w->mass[i] : 0.0;
             w->v[i] = ((1.0 - 0.5 * c * h) * w->v[i] + h * a) / (1.0 + 0.5 * c * h);
+            w->k[i] = w->r[i]; /* forces before the step, for the frequency estimate */
             w->x[i] = h * w->v[i];
             if (!(fabs(w->x[i]) <= bound)) {
                 snprintf(msg, msg_len, "the snow moves without bound: nothing holds it");
@@ -145,6 +162,7 @@ int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, 
             snprintf(msg, msg_len, "non-finite force in the dynamic step %ld", dyn->steps);
             return rc;
         }
+        adapt_damping(m, w, dyn);
         for (int k = 0; k < m->n_cells; k++)
             m->reaction[k] = w->cell_f[k];
         av_model_commit(m);

@@ -190,6 +190,7 @@ typedef struct av_dynamic {
     double dt;           /* stable time step used, s */
     double dt_critical;  /* estimated critical step, s */
     double damping;      /* mass-proportional damping coefficient, 1/s */
+    double omega_max;    /* highest frequency bound, rad/s */
     double mass_scaling; /* factor applied to every mass */
     double *vcell;       /* velocity of each cell along k1, m/s (owned) */
     double (*vnode)[3];  /* velocity of each net node, m/s (owned) */

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "avanet/design.h"
+#include "../../src/core/model.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -240,6 +241,93 @@ static void test_symmetry(void **state) {
     cJSON_Delete(d);
 }
 
+/* Elastic bonds, a small net scene: the damped dynamic integrator settles on the static
+ * state the quasi-static one finds in one step. */
+static void test_dynamic_matches_quasistatic(void **state) {
+    (void)state;
+    av_result r[2];
+    av_scene s[2];
+    for (int k = 0; k < 2; k++) {
+        cJSON *d = load("cases/reference/symmetric.json");
+        cJSON *layers = section(section(d, "snowpack"), "layers"), *ly;
+        cJSON_ArrayForEach(ly, layers) {
+            cJSON *ice = section(ly, "ice");
+            cJSON_DeleteItemFromObjectCaseSensitive(ice, "viscosity_pa_s");
+            cJSON_AddNullToObject(ice, "viscosity_pa_s");
+        }
+        cJSON *sim = section(d, "simulation");
+        set_string(sim, "integrator", k ? "dynamic" : "quasi-static");
+        set_number(sim, "duration_s", 1.0);
+        set_number(sim, "time_step_s", k ? 0.1 : 1.0);
+        set_number(sim, "output_every_s", k ? 0.1 : 1.0);
+        set_number(sim, "tolerance", 1e-8);
+        solve(d, &s[k], &r[k]);
+        assert_int_equal(r[k].status, AV_STATUS_OK);
+        cJSON_Delete(d);
+    }
+    assert_true(r[1].numerics.steps > 0 && r[1].numerics.iterations > 1000);
+    assert_true(r[1].numerics.time_step_s < 1e-3);
+    double figures[2][4];
+    for (int k = 0; k < 2; k++) {
+        figures[k][0] = r[k].summary.structure_force_n;
+        figures[k][1] = r[k].summary.max_wire_tension_n;
+        figures[k][2] = r[k].summary.max_deflection_m;
+        figures[k][3] = r[k].poles[0].force_n;
+    }
+    for (int i = 0; i < 4; i++) {
+        assert_true(figures[0][i] > 0.0);
+        assert_true(fabs(figures[1][i] - figures[0][i]) <= 0.01 * figures[0][i]);
+    }
+    for (int k = 0; k < 2; k++) {
+        av_result_release(&r[k]);
+        av_scene_release(&s[k]);
+    }
+}
+
+/* Net shear force on every interior cell of a checkerboard displacement (+s, -s, ...). */
+static double checkerboard_force(const char *stencil, double *sign_ok) {
+    cJSON *d = load("cases/reference/poles_only.json");
+    set_string(section(d, "simulation"), "stencil", stencil);
+    av_scene s;
+    av_errors e;
+    av_errors_init(&e);
+    assert_int_equal(av_design_from_json(d, &s, &e), AV_OK);
+    av_errors_free(&e);
+    av_model m;
+    char msg[256];
+    assert_int_equal(av_model_build(&m, &s, msg, sizeof msg), AV_OK);
+    m.dt = 3600.0;
+    double *f = calloc((size_t)m.n_cells, sizeof(double));
+    for (int c = 0; c < m.n_cells; c++)
+        m.du[c] = ((c / m.n3 + c % m.n3) % 2 ? -1e-4 : 1e-4);
+    av_snow_forces(&m, f);
+    double worst = 0.0;
+    *sign_ok = 1.0;
+    for (int c = 0; c < m.n_cells; c++) {
+        int j = c / m.n3, r = c % m.n3;
+        if (j < 1 || j > m.n2 - 2 || r < 1 || r > m.n3 - 2) continue;
+        worst = fmax(worst, fabs(f[c]));
+        if (f[c] * m.du[c] >= 0.0) *sign_ok = 0.0;
+    }
+    free(f);
+    av_model_release(&m);
+    av_scene_release(&s);
+    cJSON_Delete(d);
+    return worst;
+}
+
+static void test_paper_stencil_checkerboard(void **state) {
+    (void)state;
+    double compact_ok, paper_ok;
+    double compact = checkerboard_force("compact", &compact_ok);
+    double paper = checkerboard_force("paper", &paper_ok);
+    /* compact: every interior cell is pushed back towards the others */
+    assert_true(compact > 0.0);
+    assert_true(compact_ok == 1.0);
+    /* paper: the corner stencil does not see the mode at all */
+    assert_true(paper <= 1e-9 * compact);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_column_creep_one_layer),
@@ -248,6 +336,8 @@ int main(void) {
         cmocka_unit_test(test_no_structure_one_column),
         cmocka_unit_test(test_reference_balance),
         cmocka_unit_test(test_symmetry),
+        cmocka_unit_test(test_dynamic_matches_quasistatic),
+        cmocka_unit_test(test_paper_stencil_checkerboard),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
 }
