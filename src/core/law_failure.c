@@ -63,8 +63,8 @@ static int round_viscous(const av_law *law, av_point *p, double d12, double d13,
         if (p->lambda && !p->lambda[i]) continue;
         double dsdb, b = p->sig[i] + k * loc * av_dir_strain(q->dir[i], d12, d13);
         if (b < sf) continue;
-        double s =
-            av_bond_backward_euler(b, k * dt_s, law->ice.viscosity_pa_s, law->ice.exponent, &dsdb);
+        double s = av_bond_backward_euler(b, k * dt_s, law->ice.viscosity_pa_s, law->ice.exponent,
+                                          p->sig[i], &dsdb);
         if (s < sf) continue;
         if (!flag) {
             flag = calloc((size_t)q->n, 1);

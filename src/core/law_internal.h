@@ -33,9 +33,12 @@ void av_linear_history(const av_law *law, const av_point *p, double d12, double 
 /**
  * Backward Euler step of the local law (3) for one bond (law_viscous.c): solve
  * (s - s0)/(K dt) + sign(s)|s/eta|^alpha = deps/dt for s, given the elastic predictor
- * b = s0 + K deps and c = K dt. Writes ds/db to *dsdb (0..1). Returns s (Pa).
+ * b = s0 + K deps and c = K dt. guess (Pa) is a first estimate of s, e.g. s0; it is
+ * used only when it has the sign of b and is smaller in size. Writes ds/db to *dsdb
+ * (0..1). Returns s (Pa), to a relative accuracy of about 1e-14.
  */
-double av_bond_backward_euler(double b, double c, double eta, double alpha, double *dsdb);
+double av_bond_backward_euler(double b, double c, double eta, double alpha, double guess,
+                              double *dsdb);
 
 /**
  * Non-linear step of every intact direction of p (law_viscous.c). Writes the macro

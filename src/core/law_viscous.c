@@ -9,8 +9,9 @@
  * y = |s|/B and k = (c/B)(B/eta)^alpha it reads y - 1 + k y^alpha = 0 on (0, 1]. For
  * alpha >= 1 this is convex in y; for alpha < 1 the same root in z = k y^alpha,
  * (z/k)^(1/alpha) + z - 1 = 0, is convex in z. Newton on a convex increasing function
- * started where it is >= 0 converges monotonically; a bracket and bisection guard
- * against round-off all the same.
+ * started where it is >= 0 converges monotonically; started on the other side (from a
+ * guess) its first step lands above the root. A bracket and bisection guard against
+ * round-off all the same.
  */
 #include <math.h>
 
@@ -39,14 +40,16 @@ static double solve_unit(int mode, double logk, double alpha, double x0) {
         else
             return x;
         double xn = x - r / rp;
+        if (fabs(xn - x) <= 1e-15 * xn) return xn; /* before the bracket test: xn may be x */
         if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);
-        if (fabs(xn - x) <= 1e-15 * xn || hi - lo <= 1e-15 * hi) return xn;
+        if (hi - lo <= 1e-15 * hi) return xn;
         x = xn;
     }
     return x;
 }
 
-double av_bond_backward_euler(double b, double c, double eta, double alpha, double *dsdb) {
+double av_bond_backward_euler(double b, double c, double eta, double alpha, double guess,
+                              double *dsdb) {
     double big_b = fabs(b);
     if (!(c > 0) || isinf(eta)) { /* no time for flow, or no flow at all */
         *dsdb = 1.0;
@@ -58,13 +61,20 @@ double av_bond_backward_euler(double b, double c, double eta, double alpha, doub
         return 0.0;
     }
     double logk = log(c / big_b) + alpha * log(big_b / eta);
+    /* a guess of the root's sign and below B saves iterations: in steady flow the bond
+     * stress barely changes over a step */
+    double y_guess = guess * b > 0 && fabs(guess) < big_b ? fabs(guess) / big_b : 0.0;
     double y, z;
     if (alpha >= 1.0) {
-        /* start at min(1, k^(-1/alpha)), where r >= 0 */
-        y = solve_unit(0, logk, alpha, logk > 0 ? exp(-logk / alpha) : 1.0);
+        /* else start at min(1, k^(-1/alpha)), where r >= 0 */
+        double y0 = y_guess > 0 ? y_guess : logk > 0 ? exp(-logk / alpha) : 1.0;
+        y = solve_unit(0, logk, alpha, y0);
         z = exp(logk + alpha * log(y));
     } else {
-        z = solve_unit(1, logk, alpha, logk < 0 ? exp(logk) : 1.0);
+        double z0 = y_guess > 0 ? fmin(1.0, exp(logk + alpha * log(y_guess)))
+                    : logk < 0  ? exp(logk)
+                                : 1.0;
+        z = solve_unit(1, logk, alpha, z0);
         /* y = 1 - z loses digits when flow dominates (z near 1) */
         y = z > 0.5 ? exp((log(z) - logk) / alpha) : 1.0 - z;
     }
@@ -86,7 +96,7 @@ void av_viscous_step(const av_law *law, const av_point *p, double d12, double d1
         }
         const double *n = q->dir[i];
         double dsdb, b = p->sig[i] + k * loc * av_dir_strain(n, d12, d13);
-        double s = av_bond_backward_euler(b, c, eta, alpha, &dsdb);
+        double s = av_bond_backward_euler(b, c, eta, alpha, p->sig[i], &dsdb);
         if (sig) sig[i] = s;
         double w12 = q->w[i] * n[0] * n[1], w13 = q->w[i] * n[0] * n[2];
         s12 += w12 * s;
