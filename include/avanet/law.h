@@ -114,6 +114,7 @@ int av_point_copy(const av_law *law, av_point *dst, const av_point *src);
  * a macro strain increment (d12, d13) spread evenly over the step, with p's bonds as
  * they are (no new failure). Writes the stress (Pa) and, when tangent is not NULL, the
  * tangent d sigma_1i / d eps_1j (Pa per unit strain, 2x2, rows 12 and 13). Pure.
+ * dt_s >= 0; dt_s = 0 is an instantaneous (elastic) strain jump.
  */
 void av_point_trial(const av_law *law, const av_point *p, double d12, double d13, double dt_s,
                     double sigma_pa[2], double tangent[2][2]);
@@ -122,8 +123,9 @@ void av_point_trial(const av_law *law, const av_point *p, double d12, double d13
  * Break, for good, every intact direction whose trial local stress at the end of the
  * step reaches the failure stress, recomputing the step's stress after each round of
  * failures (the localisation (17) depends on phi) until no new bond fails.
- * p's accepted history is not advanced. Returns the number of bonds broken (>= 0), or
- * -AV_ENOMEM.
+ * p's accepted history is not advanced (nor are sigma12_pa, sigma13_pa: commit the step
+ * to get the stress with the new bonds). Returns the number of bonds broken (>= 0), or
+ * -AV_ENOMEM (p's bonds then hold the failures found so far).
  */
 int av_point_break(const av_law *law, av_point *p, double d12, double d13, double dt_s);
 
