@@ -89,7 +89,10 @@ int av_point_break(const av_law *law, av_point *p, double d12, double d13, doubl
     for (;;) {
         int n = av_law_linear(law) ? round_linear(law, p, d12, d13, dt_s)
                                    : round_viscous(law, p, d12, d13, dt_s);
-        if (n < 0) return n;
+        if (n < 0) {
+            av_point_refresh_bonds(law, p); /* keep phi and A in step with lambda */
+            return n;
+        }
         if (n == 0) break;
         total += n;
         av_point_refresh_bonds(law, p);

@@ -1,7 +1,7 @@
 /*
  * test_law_nonlinear.c — non-linear bonds (exponent 3): backward Euler against GSL's
  * stiff integrator (msbdf with Jacobian) on the same strain path, observed order of
- * convergence, and stability over eight decades of step size.
+ * convergence, stability over eight decades of step size, and the tangent (any exponent).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -177,12 +177,42 @@ static void test_other_exponents_satisfy_step_equation(void **state) {
     }
 }
 
+/* The tangent is the derivative of the trial stress (central differences, 1e-6). */
+static void test_tangent_is_derivative(void **state) {
+    (void)state;
+    const double alphas[3] = {0.5, 1.0, 3.0};
+    for (int a = 0; a < 3; a++) {
+        av_layer layer = fixture_layer(K_PA, alphas[a] == 1 ? 1e11 : ETA, alphas[a], INFINITY, 0.4);
+        av_quad *q = av_quad_new(8, 6, 0.4);
+        av_law law;
+        av_point p;
+        assert_int_equal(av_law_init(&law, &layer, q), AV_OK);
+        assert_int_equal(av_point_init(&law, &p), AV_OK);
+        av_point_commit(&law, &p, 3e-5, 8e-5, 40);
+        const double d[2] = {-1e-5, 4e-5}, dt = 30, h = 1e-9;
+        double sigma[2], tan[2][2];
+        av_point_trial(&law, &p, d[0], d[1], dt, sigma, tan);
+        for (int j = 0; j < 2; j++) {
+            double up[2], dn[2];
+            av_point_trial(&law, &p, d[0] + (j == 0) * h, d[1] + (j == 1) * h, dt, up, NULL);
+            av_point_trial(&law, &p, d[0] - (j == 0) * h, d[1] - (j == 1) * h, dt, dn, NULL);
+            for (int i = 0; i < 2; i++) {
+                double fd = (up[i] - dn[i]) / (2 * h);
+                assert_true(near(tan[i][j], fd, 1e-6, fabs(tan[0][0]) + fabs(tan[1][1])));
+            }
+        }
+        av_point_release(&p);
+        av_quad_free(q);
+    }
+}
+
 int main(void) {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_backward_euler_first_order),
         cmocka_unit_test(test_stable_for_any_step),
         cmocka_unit_test(test_other_exponents_satisfy_step_equation),
+        cmocka_unit_test(test_tangent_is_derivative),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
