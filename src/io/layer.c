@@ -23,6 +23,21 @@
 #include "avanet/design.h"
 #include "avanet/law.h"
 
+/* A number that may be null: a wrong type is told what null means. */
+static void read_nullable(av_errors *e, const cJSON *node, const char *path, const char *key,
+                          const av_jv_range *range, const char *null_means, double *out) {
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(node, key);
+    if (v && !cJSON_IsNull(v) && !cJSON_IsNumber(v)) {
+        char p[AV_PATH_MAX];
+        av_path_key(p, path, key);
+        av_errors_add(e, p, "must be a number %s %g and <= %g, or null (%s)",
+                      (range->flags & AV_JV_MIN_EXCL) ? ">" : ">=", range->min, range->max,
+                      null_means);
+        return;
+    }
+    av_jv_number(e, node, path, key, range, out);
+}
+
 static int read_ice(const cJSON *node, const char *path, av_ice *ice, av_errors *e) {
     static const char *const keys[] = {"young_pa", "viscosity_pa_s", "exponent",
                                        "failure_stress_pa", NULL};
@@ -34,9 +49,11 @@ static int read_ice(const cJSON *node, const char *path, av_ice *ice, av_errors 
     int before = e->count;
     if (!av_jv_object(e, node, path, keys)) return 0;
     av_jv_number(e, node, path, "young_pa", &young, &ice->young_pa);
-    av_jv_number(e, node, path, "viscosity_pa_s", &viscosity, &ice->viscosity_pa_s);
+    read_nullable(e, node, path, "viscosity_pa_s", &viscosity, "purely elastic bonds",
+                  &ice->viscosity_pa_s);
     av_jv_number(e, node, path, "exponent", &exponent, &ice->exponent);
-    av_jv_number(e, node, path, "failure_stress_pa", &failure, &ice->failure_stress_pa);
+    read_nullable(e, node, path, "failure_stress_pa", &failure, "bonds that never fail",
+                  &ice->failure_stress_pa);
     return e->count == before;
 }
 
