@@ -9,23 +9,39 @@
  * y = |s|/B and k = (c/B)(B/eta)^alpha it reads y - 1 + k y^alpha = 0 on (0, 1]. For
  * alpha >= 1 this is convex in y; for alpha < 1 the same root in z = k y^alpha,
  * (z/k)^(1/alpha) + z - 1 = 0, is convex in z. Newton on a convex increasing function
- * started where it is >= 0 converges monotonically; started on the other side (from a
- * guess) its first step lands above the root. A bracket and bisection guard against
- * round-off all the same.
+ * started where it is >= 0 converges monotonically; a guess (the bond's previous stress)
+ * is used as the start only when it lies there too. A bracket and bisection guard
+ * against round-off all the same.
  */
 #include <math.h>
 
 #include "law_internal.h"
 
-/* Newton with bracketing on a convex increasing r on [0, 1] from x0 with r(x0) >= 0.
- * mode 0: r(y) = y - 1 + exp(logk + alpha log y); mode 1: r(z) = exp((log z - logk)/alpha)
- * + z - 1. Returns the root. */
-static double solve_unit(int mode, double logk, double alpha, double x0) {
-    double lo = 0.0, hi = 1.0, x = x0;
+/* k y^alpha; for a small whole alpha (Glen's n = 3) by products when k is representable,
+ * else through logk. */
+static double flow_term(double logk, double k, int n_int, double alpha, double y) {
+    if (n_int) {
+        double t = k;
+        for (int i = 0; i < n_int; i++)
+            t *= y;
+        return t;
+    }
+    return exp(logk + alpha * log(y));
+}
+
+/* Newton with bracketing on a convex increasing r on [0, 1]. x_safe is a point where
+ * r >= 0, so an upper bound of the root; the start is the guess x0 when it is below
+ * x_safe (nearer the root), else x_safe: from far right Newton on a power law only gains
+ * a factor (alpha-1)/alpha per step. From the left of the root Newton on a convex
+ * function lands right of it, possibly far: beyond x_safe it restarts from x_safe.
+ * mode 0: r(y) = y - 1 + k y^alpha; mode 1: r(z) = exp((log z - logk)/alpha) + z - 1.
+ * Returns the root. */
+static double solve_unit(int mode, double logk, int n_int, double alpha, double x0, double x_safe) {
+    double lo = 0.0, hi = x_safe, x = fmin(x0, x_safe), k = n_int ? exp(logk) : 0.0;
     for (int it = 0; it < 200; it++) {
         double r, rp;
         if (mode == 0) {
-            double t = x > 0 ? exp(logk + alpha * log(x)) : 0.0;
+            double t = x > 0 ? flow_term(logk, k, n_int, alpha, x) : 0.0;
             r = x - 1.0 + t;
             rp = 1.0 + (x > 0 ? alpha * t / x : 0.0);
         } else {
@@ -41,7 +57,7 @@ static double solve_unit(int mode, double logk, double alpha, double x0) {
             return x;
         double xn = x - r / rp;
         if (fabs(xn - x) <= 1e-15 * xn) return xn; /* before the bracket test: xn may be x */
-        if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);
+        if (!(xn > lo && xn < hi)) xn = it == 0 && hi == x_safe ? x_safe : 0.5 * (lo + hi);
         if (hi - lo <= 1e-15 * hi) return xn;
         x = xn;
     }
@@ -65,16 +81,16 @@ double av_bond_backward_euler(double b, double c, double eta, double alpha, doub
      * stress barely changes over a step */
     double y_guess = guess * b > 0 && fabs(guess) < big_b ? fabs(guess) / big_b : 0.0;
     double y, z;
+    int n_int = alpha == floor(alpha) && alpha <= 8 && fabs(logk) < 600 ? (int)alpha : 0;
     if (alpha >= 1.0) {
-        /* else start at min(1, k^(-1/alpha)), where r >= 0 */
-        double y0 = y_guess > 0 ? y_guess : logk > 0 ? exp(-logk / alpha) : 1.0;
-        y = solve_unit(0, logk, alpha, y0);
-        z = exp(logk + alpha * log(y));
+        /* safe start: min(1, k^(-1/alpha)), where r >= 0 */
+        double y_safe = logk > 0 ? exp(-logk / alpha) : 1.0;
+        y = solve_unit(0, logk, n_int, alpha, y_guess > 0 ? y_guess : y_safe, y_safe);
+        z = flow_term(logk, exp(logk), n_int, alpha, y);
     } else {
-        double z0 = y_guess > 0 ? fmin(1.0, exp(logk + alpha * log(y_guess)))
-                    : logk < 0  ? exp(logk)
-                                : 1.0;
-        z = solve_unit(1, logk, alpha, z0);
+        double z_safe = logk < 0 ? exp(logk) : 1.0; /* min(1, k), where r >= 0 */
+        double z0 = y_guess > 0 ? fmin(1.0, exp(logk + alpha * log(y_guess))) : z_safe;
+        z = solve_unit(1, logk, 0, alpha, z0, z_safe);
         /* y = 1 - z loses digits when flow dominates (z near 1) */
         y = z > 0.5 ? exp((log(z) - logk) / alpha) : 1.0 - z;
     }

@@ -144,32 +144,40 @@ static void test_stable_for_any_step(void **state) {
     av_quad_free(q);
 }
 
-/* A single bond's backward Euler root satisfies its equation to 1e-12 for exponents on
- * both sides of 1, elastic and flow-dominated (checked through the point with one
- * direction family: the stress sum is linear in the bond stresses). */
+/* Each bond's backward Euler step satisfies its equation (s - s0)/(K dt) + sign(s)
+ * |s/eta|^alpha = deps/dt to 1e-12 of its largest term, for exponents on both sides of
+ * 1, elastic- and flow-dominated steps, from rest and from a stressed state, in loading
+ * and unloading. */
 static void test_other_exponents_satisfy_step_equation(void **state) {
     (void)state;
-    const double alphas[4] = {0.3, 0.7, 1.7, 6.0};
-    for (int a = 0; a < 4; a++) {
+    const double alphas[5] = {0.3, 0.7, 1.7, 3.0, 6.0};
+    for (int a = 0; a < 5; a++) {
         av_layer layer = fixture_layer(K_PA, ETA, alphas[a], INFINITY, 0.0);
         av_quad *q = av_quad_new(4, 2, 0.0);
         av_law law;
         av_point p;
+        double s0[8];
         assert_int_equal(av_law_init(&law, &layer, q), AV_OK);
-        const double dts[3] = {1e-3, 10, 1e5};
+        const double dts[3] = {1e-3, 10, 1e5}, d13s[4] = {1e-4, 1e-6, -1e-5, 0};
         for (int d = 0; d < 3; d++) {
             assert_int_equal(av_point_init(&law, &p), AV_OK);
-            double d13 = 1e-4, dt = dts[d];
-            av_point_commit(&law, &p, 0, d13, dt);
-            for (int i = 0; i < q->n; i++) {
-                const double *n = q->dir[i];
-                double de = law.beta0 * 2 * n[0] * n[2] * d13, s = p.sig[i];
-                double flow = copysign(pow(fabs(s) / ETA, alphas[a]), s);
-                /* s / (K dt) + flow = de / dt, each term scaled by the largest */
-                double lhs = s / (K_PA * dt) + flow, rhs_v = de / dt;
-                double scale = fabs(s / (K_PA * dt)) + fabs(flow) + fabs(rhs_v);
-                assert_true(near(lhs, rhs_v, 1e-12, scale));
-                assert_true(s * de >= 0 && fabs(s) <= K_PA * fabs(de) * (1 + 1e-15));
+            for (int step = 0; step < 4; step++) {
+                double d13 = d13s[step], dt = dts[(d + step) % 3];
+                for (int i = 0; i < q->n; i++)
+                    s0[i] = p.sig[i];
+                av_point_commit(&law, &p, 0, d13, dt);
+                for (int i = 0; i < q->n; i++) {
+                    const double *n = q->dir[i];
+                    double de = law.beta0 * 2 * n[0] * n[2] * d13, s = p.sig[i];
+                    double flow = copysign(pow(fabs(s) / ETA, alphas[a]), s);
+                    double lhs = (s - s0[i]) / (K_PA * dt) + flow, rhs_v = de / dt;
+                    double scale = fabs(s / (K_PA * dt)) + fabs(s0[i] / (K_PA * dt)) + fabs(flow) +
+                                   fabs(rhs_v);
+                    assert_true(near(lhs, rhs_v, 1e-12, scale));
+                    /* the root lies between 0 and the elastic predictor */
+                    double b = s0[i] + K_PA * de;
+                    assert_true(s * b >= 0 && fabs(s) <= fabs(b) * (1 + 1e-15));
+                }
             }
             av_point_release(&p);
         }
