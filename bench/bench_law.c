@@ -32,22 +32,23 @@ static av_layer bench_layer(double eta, double alpha, double sf) {
     return l;
 }
 
-/* Cyclic shear, small enough to stay bounded; dt of the order of the flow time. */
-static void increment(long i, double *d12, double *d13) {
+/* Cyclic shear, small enough to stay bounded; dt of the order of the flow time. Or
+ * (creep) a constant rate: the steady creep of a snow cover. */
+static void increment(int creep, long i, double *d12, double *d13) {
     double ph = 0.01 * (double)i;
-    *d12 = 1e-7 * cos(ph);
-    *d13 = 2e-7 * sin(ph);
+    *d12 = creep ? 1e-8 : 1e-7 * cos(ph);
+    *d13 = creep ? 2e-8 : 2e-7 * sin(ph);
 }
 
 /* Updates per second of trial + (break) + commit over about min_s seconds. */
-static double rate(const av_law *law, av_point *p, int with_break, double dt, double min_s,
-                   double *check) {
+static double rate(const av_law *law, av_point *p, int creep, int with_break, double dt,
+                   double min_s, double *check) {
     long n = 0, batch = 1000;
     double t0 = now_s(), t = t0, sum = 0;
     while (t - t0 < min_s) {
         for (long k = 0; k < batch; k++, n++) {
             double d12, d13, sigma[2], tan[2][2];
-            increment(n, &d12, &d13);
+            increment(creep, n, &d12, &d13);
             av_point_trial(law, p, d12, d13, dt, sigma, tan);
             if (with_break) av_point_break(law, p, d12, d13, dt);
             av_point_commit(law, p, d12, d13, dt);
@@ -59,7 +60,7 @@ static double rate(const av_law *law, av_point *p, int with_break, double dt, do
     return (double)n / (t - t0);
 }
 
-static void run(const char *name, double eta, double alpha, double sf, int pre_break) {
+static void run(const char *name, double eta, double alpha, double sf, int pre_break, int creep) {
     av_quad *q = av_quad_new(8, 8, 0.0);
     av_layer layer = bench_layer(eta, alpha, sf);
     av_law law;
@@ -78,10 +79,10 @@ static void run(const char *name, double eta, double alpha, double sf, int pre_b
     /* best of three: the machine is shared, and the best run is the least disturbed */
     double check, dt = 1.0, r = 0, rb = 0;
     for (int rep = 0; rep < 3; rep++) {
-        r = fmax(r, rate(&law, &p, 0, dt, 0.3, &check));
-        rb = fmax(rb, rate(&law, &p, 1, dt, 0.3, &check));
+        r = fmax(r, rate(&law, &p, creep, 0, dt, 0.3, &check));
+        rb = fmax(rb, rate(&law, &p, creep, 1, dt, 0.3, &check));
     }
-    printf("%-28s phi %.3f  trial+commit %10.0f /s   trial+break+commit %10.0f /s\n", name, p.phi,
+    printf("%-27s phi %.3f  trial+commit %10.0f /s   trial+break+commit %10.0f /s\n", name, p.phi,
            r, rb);
     if (!isfinite(check)) printf("  (non-finite stress)\n");
     av_point_release(&p);
@@ -90,9 +91,10 @@ static void run(const char *name, double eta, double alpha, double sf, int pre_b
 
 int main(void) {
     printf("bench-law: material-point updates per second, quadrature [8, 8] (64 directions)\n");
-    run("linear, intact", 1e11, 1.0, INFINITY, 0);
-    run("linear, after failures", 1e11, 1.0, 1e5, 1);
-    run("exponent 3, intact", 1e7, 3.0, INFINITY, 0);
-    run("exponent 3, after failures", 1e7, 3.0, 1e5, 1);
+    run("linear, intact", 1e11, 1.0, INFINITY, 0, 0);
+    run("linear, after failures", 1e11, 1.0, 1e5, 1, 0);
+    run("exponent 3, intact", 1e7, 3.0, INFINITY, 0, 0);
+    run("exponent 3, after failures", 1e7, 3.0, 1e5, 1, 0);
+    run("exponent 3, steady creep", 1e7, 3.0, INFINITY, 0, 1);
     return 0;
 }
