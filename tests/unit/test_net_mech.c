@@ -213,6 +213,61 @@ static void test_foppl_hencky_lattice(void **state) {
     av_net_release(&net);
 }
 
+/* ---- a hanging chain in 3-D with a stiffness contrast of 1e6 ---- */
+static void test_hanging_chain_stiffness_contrast(void **state) {
+    (void)state;
+    /* a chain of bars along a skew direction e, fixed at its first node, each free node
+     * pulled along e by p: bar j carries the loads of the nodes beyond it, (n - j) p, and
+     * stretches by that times l0 / ES; steel-like and soft bars alternate */
+    enum { N = 10 };
+    const double e[3] = {1.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0}, l0 = 0.5, p = 50.0;
+    av_net net;
+    net_alloc(&net, N + 1, N);
+    net.fixed[0] = 1;
+    for (int k = 0; k <= N; k++)
+        for (int c = 0; c < 3; c++)
+            net.x0[k][c] = k * l0 * e[c];
+    double(*load)[3] = calloc(N + 1, sizeof *load);
+    assert_non_null(load);
+    for (int j = 0; j < N; j++) {
+        add_wire(&net, j, j, j + 1, j % 2 ? 1.0e4 : 1.0e10);
+        for (int c = 0; c < 3; c++)
+            load[j + 1][c] = p * e[c];
+    }
+    double(*x)[3] = copy_x0(&net);
+    /* the residual of a 2e10 N/m bar is only known to ~1e-16 * 2e10 * 5 m: tol above it */
+    av_relax_opts o = {1e-5, p, 2000000, 1};
+    av_relax_stats st;
+    assert_int_equal(av_net_relax(&net, 0.0, (const double(*)[3])load, &o, x, &st), AV_OK);
+    /* Error bounds from the residual left (at most tol p per component, sqrt(3) tol p per
+     * node): along e, bar j's tension is off by at most the residuals beyond it, over
+     * its E S / l0; across e, the chain is held by its geometric stiffness, at least
+     * p / l0 (the last bar). */
+    const double r_node = sqrt(3.0) * o.tol * o.force_scale;
+    double s_exact = 0.0, bound = 0.0, along = 0.0, across = 0.0;
+    int within = 1;
+    for (int j = 0; j < N; j++) {
+        s_exact += l0 * (1.0 + (N - j) * p / net.es_n[j]);
+        bound += (N - j) * r_node * l0 / net.es_n[j];
+        double d[3], dot = 0.0;
+        for (int c = 0; c < 3; c++) {
+            d[c] = x[j + 1][c] - s_exact * e[c];
+            dot += d[c] * e[c];
+        }
+        double ac = sqrt(fmax(0.0, d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - dot * dot));
+        within &= fabs(dot) <= bound && ac <= N * r_node / (p / l0);
+        along = fmax(along, fabs(dot));
+        across = fmax(across, ac);
+    }
+    printf("# hanging chain 1e6 contrast: %ld iterations, %ld peaks, error %.2e m along "
+           "(bound %.2e) and %.2e m across, of a %.4f m stretch\n",
+           st.iterations, st.energy_peaks, along, bound, across, s_exact - N * l0);
+    assert_true(within);
+    free(x);
+    free(load);
+    av_net_release(&net);
+}
+
 /* ---- tension only ---- */
 static void test_compressed_wire_carries_nothing(void **state) {
     (void)state;
@@ -325,6 +380,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_two_bar_large_displacement),
         cmocka_unit_test(test_foppl_hencky_lattice),
+        cmocka_unit_test(test_hanging_chain_stiffness_contrast),
         cmocka_unit_test(test_compressed_wire_carries_nothing),
         cmocka_unit_test(test_force_balance_row_net),
     };
