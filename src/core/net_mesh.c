@@ -148,6 +148,11 @@ static int build_topology(builder *b, double mesh_m, char *msg, size_t msg_len) 
         b->n_div[p] = (int)n;
         for (int c = 0; c < 3; c++)
             b->pvert[p][c] = find_vertex(b, v[c]);
+        if (b->pvert[p][0] == b->pvert[p][1] || b->pvert[p][1] == b->pvert[p][2] ||
+            b->pvert[p][2] == b->pvert[p][0]) {
+            say(msg, msg_len, "net panel %d has zero area: two of its vertices are one point", p);
+            return AV_EINPUT;
+        }
     }
     for (int p = 0; p < b->n_panels; p++)
         for (int e = 0; e < 3; e++) {

@@ -21,6 +21,11 @@
  * (m = dt^2 S / 2 with S the Gershgorin row sum 2k). A non-positive k (an unknown
  * with nothing attached) falls back to the largest k of the problem, the conservative
  * (stable, slow) choice.
+ *
+ * Cost and limits: the iterations grow like sqrt(k_max / k_min) over the modes that matter
+ * (about 5e4 for a 12-spring chain with a contrast of 1e6). A residual is known only to
+ * about 1e-16 k |x| (k the stiffest attachment, |x| the coordinates' size): a tol * force_scale
+ * below that floor is never met and the solve ends at the cap with AV_ENOCONV.
  */
 #include <math.h>
 #include <stdlib.h>

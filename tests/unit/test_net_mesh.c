@@ -268,6 +268,10 @@ static void test_impossible_geometry(void **state) {
     s.panels = &flat;
     expect_refusal(&s, NULL, 0, "zero area");
 
+    av_panel sliver = {{{0.0, 0.0}, {1.0, 0.0}, {1.0, 1e-8}}}; /* thinner than the tolerance */
+    s.panels = &sliver;
+    expect_refusal(&s, NULL, 0, "zero area");
+
     av_panel ok = {{{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}}};
     s.panels = &ok;
     s.mesh_m = 0.0;
