@@ -13,6 +13,9 @@
  *   edge (a T-junction) would leave the meshes unjoined and is refused.
  * - Overlapping panels are not detected (the design parser keeps panels inside the
  *   snowpack; the row layout never overlaps).
+ * - Row layout: a pole's head is the point (x2, height) (its width is the snow contact's
+ *   business, not the net's); the end poles' upright triangles reach half a spacing
+ *   beyond them, so the design must leave that room inside the snowpack's width.
  * - Node numbering: the distinct panel vertices first (the fixed nodes), then the nodes
  *   inside each distinct edge, then each panel's interior nodes.
  */

@@ -2,7 +2,8 @@
  * test_net_mech.c — mechanics of the cable net relaxed with av_relax: the two-bar problem
  * against its exact large-displacement equilibrium (GSL root of the scalar equation),
  * Föppl–Hencky's clamped circular membrane against the six-neighbour lattice, tension
- * only, and the balance of wire forces, loads and reactions.
+ * only, a 3-D chain with a stiffness contrast of 1e6, the balance of wire forces, loads and
+ * reactions, and the stiffness bound against the tangent (finite differences).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -368,6 +369,37 @@ static void test_force_balance_row_net(void **state) {
         assert_true(fabs(react[c] + applied[c]) <= n_free * o.tol * o.force_scale + 1e-9 * total);
     }
     assert_true(react[0] < -0.9 * total); /* the supports hold the push back */
+
+    /* the stiffness bound holds the tangent: |d f_ic / d x_jd| summed over the node's own
+     * and its neighbours' coordinates (a Gershgorin row) is at most 1 + sqrt 3 times k_ic,
+     * which keeps the fictitious step of 1 stable (relax.c); central differences */
+    double(*k)[3] = malloc((size_t)n * sizeof *k);
+    double(*fp)[3] = malloc((size_t)n * sizeof *fp), (*fm)[3] = malloc((size_t)n * sizeof *fm);
+    double(*row)[3] = calloc((size_t)n, sizeof *row);
+    assert_true(k && fp && fm && row);
+    av_net_stiffness(&net, (const double(*)[3])x, k);
+    for (int j = 0; j < n; j++) /* column j d: how every force moves with x_jd */
+        for (int d = 0; d < 3; d++) {
+            double h = 1e-7, keep = x[j][d];
+            x[j][d] = keep + h;
+            av_net_forces(&net, psi, (const double(*)[3])x, fp, NULL);
+            x[j][d] = keep - h;
+            av_net_forces(&net, psi, (const double(*)[3])x, fm, NULL);
+            x[j][d] = keep;
+            for (int i = 0; i < n; i++)
+                for (int c = 0; c < 3; c++)
+                    row[i][c] += fabs(fp[i][c] - fm[i][c]) / (2.0 * h);
+        }
+    double worst = 0.0;
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++)
+            if (!net.fixed[i]) worst = fmax(worst, row[i][c] / k[i][c]);
+    printf("# stiffness bound: largest Gershgorin row / k = %.3f (stable below 4)\n", worst);
+    assert_true(worst > 0.5 && worst <= 1.0 + sqrt(3.0) + 1e-6);
+    free(k);
+    free(fp);
+    free(fm);
+    free(row);
     free(x);
     free(t);
     free(f);
