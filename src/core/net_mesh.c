@@ -13,6 +13,9 @@
  *   edge (a T-junction) would leave the meshes unjoined and is refused.
  * - Overlapping panels are not detected (the design parser keeps panels inside the
  *   snowpack; the row layout never overlaps).
+ * - Row layout: a pole's head is the point (x2, height) (its width is the snow contact's
+ *   business, not the net's); the end poles' upright triangles reach half a spacing
+ *   beyond them, so the design must leave that room inside the snowpack's width.
  * - Node numbering: the distinct panel vertices first (the fixed nodes), then the nodes
  *   inside each distinct edge, then each panel's interior nodes.
  */
@@ -148,6 +151,11 @@ static int build_topology(builder *b, double mesh_m, char *msg, size_t msg_len) 
         b->n_div[p] = (int)n;
         for (int c = 0; c < 3; c++)
             b->pvert[p][c] = find_vertex(b, v[c]);
+        if (b->pvert[p][0] == b->pvert[p][1] || b->pvert[p][1] == b->pvert[p][2] ||
+            b->pvert[p][2] == b->pvert[p][0]) {
+            say(msg, msg_len, "net panel %d has zero area: two of its vertices are one point", p);
+            return AV_EINPUT;
+        }
     }
     for (int p = 0; p < b->n_panels; p++)
         for (int e = 0; e < 3; e++) {
