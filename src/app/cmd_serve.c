@@ -1,11 +1,173 @@
-/* cmd_serve.c — avanet serve (being written: the service issue). */
+/*
+ * cmd_serve.c — avanet serve: options, start-up and orderly shutdown of the design service.
+ *
+ * Shutdown (SIGINT, SIGTERM): stop accepting connections, answer 503 to requests still
+ * arriving on open ones, let running solves stop at their next step and return to
+ * "queued", close the HTTP side, checkpoint the WAL and exit 0. Signals are blocked in
+ * every thread and taken by sigwait() in this one, so no handler runs inside a worker.
+ */
+#define _XOPEN_SOURCE 700 /* realpath */
+#include <errno.h>
+#include <limits.h>
+#include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
 
+#include "cache.h"
 #include "commands.h"
+#include "serve.h"
+
+static void usage(void) {
+    fputs("usage: avanet serve [--listen 127.0.0.1] [--port 8080] [--db avanet.db] [--web web]\n"
+          "                    [--workers N] [--token-file F] [--budget-s S] [--queue N]\n"
+          "                    [--cases DIR]\n",
+          stderr);
+}
+
+static int parse_int(const char *s, int lo, int hi, int *out) {
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || !*s || *end || v < lo || v > hi) return -1;
+    *out = (int)v;
+    return 0;
+}
+
+static int parse_args(int argc, char **argv, av_serve_config *c) {
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    *c = (av_serve_config){
+        .listen = "127.0.0.1",
+        .port = 8080,
+        .db_path = "avanet.db",
+        .web_dir = "web",
+        .cases_dir = "cases",
+        .workers = cores > 0 ? (int)cores : 1,
+        .queue_limit = 64,
+        .budget_s = 3600.0,
+        .http_threads = cores > 2 ? (cores < 4 ? (int)cores : 4) : 2,
+        .conn_limit = 256,
+        .per_ip_limit = 64,
+        .timeout_s = 30,
+    };
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int bad = 0;
+        if (!v) {
+            fprintf(stderr, "avanet serve: %s needs a value\n", a);
+            return -1;
+        }
+        if (strcmp(a, "--listen") == 0)
+            c->listen = v;
+        else if (strcmp(a, "--port") == 0)
+            bad = parse_int(v, 0, 65535, &c->port);
+        else if (strcmp(a, "--db") == 0)
+            c->db_path = v;
+        else if (strcmp(a, "--web") == 0)
+            c->web_dir = v;
+        else if (strcmp(a, "--cases") == 0)
+            c->cases_dir = v;
+        else if (strcmp(a, "--token-file") == 0)
+            c->token_file = v;
+        else if (strcmp(a, "--workers") == 0)
+            bad = parse_int(v, 1, 256, &c->workers);
+        else if (strcmp(a, "--queue") == 0)
+            bad = parse_int(v, 1, 1000000, &c->queue_limit);
+        else if (strcmp(a, "--budget-s") == 0) {
+            char *end = NULL;
+            c->budget_s = strtod(v, &end);
+            bad = !*v || *end || !(c->budget_s > 0) || c->budget_s > 1e12;
+        } else {
+            fprintf(stderr, "avanet serve: unknown option %s\n", a);
+            return -1;
+        }
+        if (bad) {
+            fprintf(stderr, "avanet serve: bad value for %s: %s\n", a, v);
+            return -1;
+        }
+        i++;
+    }
+    return 0;
+}
+
+/* The token is the file's first line without surrounding white space; it must not be empty. */
+static char *read_token(const char *path) {
+    size_t len = 0;
+    char *t = av_read_file(path, &len);
+    if (!t) return NULL;
+    size_t start = strspn(t, " \t\r\n");
+    size_t n = strcspn(t + start, " \t\r\n");
+    memmove(t, t + start, n);
+    t[n] = '\0';
+    if (n == 0) {
+        free(t);
+        return NULL;
+    }
+    return t;
+}
 
 int av_cmd_serve(int argc, char **argv) {
-    (void)argc;
-    (void)argv;
-    fputs("avanet serve: not in this build yet\n", stderr);
-    return AV_EXIT_INTERNAL;
+    av_server s;
+    char err[512];
+    int rc = AV_EXIT_INTERNAL, sig = 0;
+    sigset_t set;
+
+    memset(&s, 0, sizeof s);
+    if (argc > 1 && (strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0)) {
+        usage();
+        return AV_EXIT_OK;
+    }
+    if (parse_args(argc, argv, &s.cfg) != 0) {
+        usage();
+        return AV_EXIT_INPUT;
+    }
+    if (s.cfg.token_file && !(s.token = read_token(s.cfg.token_file))) {
+        fprintf(stderr, "avanet serve: --token-file %s: missing or empty\n", s.cfg.token_file);
+        return AV_EXIT_INPUT;
+    }
+    if (s.cfg.web_dir && !realpath(s.cfg.web_dir, s.web_root)) {
+        fprintf(stderr, "avanet serve: --web %s not found; no web page is served\n", s.cfg.web_dir);
+        s.web_root[0] = '\0';
+    }
+    s.examples = av_examples_load(s.cfg.cases_dir);
+    s.started_s = av_mono_s();
+
+    /* Before any thread exists, so that every thread inherits the mask. */
+    signal(SIGPIPE, SIG_IGN);
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, NULL);
+
+    s.jobs = av_jobs_start(s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, err, sizeof err);
+    if (!s.jobs) {
+        fprintf(stderr, "avanet serve: %s\n", err);
+        goto cleanup;
+    }
+    if (av_server_start(&s, err, sizeof err) != 0) {
+        fprintf(stderr, "avanet serve: %s\n", err);
+        goto cleanup;
+    }
+    fprintf(
+        stderr,
+        "avanet serve: listening on http://%s:%d (db %s, %d workers, queue %d, budget %g s%s)\n",
+        s.cfg.listen, s.cfg.port, s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, s.cfg.budget_s,
+        s.token ? ", token required" : "");
+    if (sigwait(&set, &sig) != 0) goto cleanup;
+    fprintf(stderr, "avanet serve: %s: shutting down\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
+    rc = AV_EXIT_OK;
+cleanup:
+    atomic_store(&s.stopping, 1);
+    av_server_quiesce(&s);
+    av_jobs_stop(s.jobs); /* the HTTP side still answers (503) while solves wind down */
+    av_server_stop(&s);
+    av_jobs_free(s.jobs);
+    av_cache *db = av_cache_thread(s.cfg.db_path);
+    if (db && av_cache_checkpoint(db) != 0 && rc == AV_EXIT_OK) rc = AV_EXIT_INTERNAL;
+    av_cache_thread_release();
+    free(s.token);
+    free(s.examples);
+    return rc;
 }

@@ -1,0 +1,454 @@
+/*
+ * cache.c — SQLite store of jobs and results (see cache.h).
+ *
+ * Schema changes are migrations: migrations[i] takes user_version i to i + 1, all pending
+ * ones run inside one BEGIN IMMEDIATE transaction so that two processes opening a fresh
+ * file cannot both create the tables.
+ */
+#include "cache.h"
+
+#include <pthread.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const char *const state_names[AV_JOB_NSTATES] = {"queued", "running", "done", "failed",
+                                                        "cancelled"};
+
+const char *av_job_state_name(av_job_state s) {
+    return (unsigned)s < AV_JOB_NSTATES ? state_names[s] : "failed";
+}
+
+static av_job_state state_from_name(const char *s) {
+    for (int i = 0; i < AV_JOB_NSTATES; i++)
+        if (s && strcmp(s, state_names[i]) == 0) return (av_job_state)i;
+    return AV_JOB_FAILED;
+}
+
+static const char *const migrations[AV_CACHE_SCHEMA] = {
+    /* 0 -> 1 */
+    "CREATE TABLE results("
+    " key TEXT PRIMARY KEY,"
+    " result TEXT NOT NULL,"
+    " solve_s REAL NOT NULL,"
+    " created_s REAL NOT NULL);"
+    "CREATE TABLE jobs("
+    " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+    " key TEXT NOT NULL,"
+    " name TEXT NOT NULL DEFAULT '',"
+    " design TEXT NOT NULL,"
+    " state TEXT NOT NULL"
+    "  CHECK (state IN ('queued','running','done','failed','cancelled')),"
+    " progress REAL NOT NULL DEFAULT 0,"
+    " message TEXT NOT NULL DEFAULT '',"
+    " cached INTEGER NOT NULL DEFAULT 0,"
+    " result_key TEXT REFERENCES results(key),"
+    " created_s REAL NOT NULL,"
+    " updated_s REAL NOT NULL);"
+    "CREATE INDEX jobs_state ON jobs(state, id);"
+    "CREATE INDEX jobs_key ON jobs(key);",
+};
+
+enum {
+    ST_BEGIN,
+    ST_COMMIT,
+    ST_ROLLBACK,
+    ST_RESULT_GET,
+    ST_RESULT_PUT,
+    ST_JOB_INSERT,
+    ST_JOB_DELETE,
+    ST_JOB_GET,
+    ST_JOB_DESIGN,
+    ST_JOB_MOVE,
+    ST_JOB_DONE,
+    ST_JOBS_RECENT,
+    ST_REQUEUE,
+    ST_QUEUED,
+    ST_COUNTS,
+    ST_COUNT
+};
+
+static const char *const statements[ST_COUNT] = {
+    [ST_BEGIN] = "BEGIN IMMEDIATE",
+    [ST_COMMIT] = "COMMIT",
+    [ST_ROLLBACK] = "ROLLBACK",
+    [ST_RESULT_GET] = "SELECT result FROM results WHERE key = ?1",
+    [ST_RESULT_PUT] = "INSERT INTO results(key, result, solve_s, created_s) VALUES (?1, ?2, ?3, ?4)"
+                      " ON CONFLICT(key) DO UPDATE SET result = excluded.result,"
+                      " solve_s = excluded.solve_s, created_s = excluded.created_s",
+    [ST_JOB_INSERT] = "INSERT INTO jobs(key, name, design, state, progress, cached, result_key,"
+                      " created_s, updated_s) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?8)",
+    [ST_JOB_DELETE] = "DELETE FROM jobs WHERE id = ?1",
+    [ST_JOB_GET] = "SELECT id, state, progress, cached, key, name, message, created_s, updated_s"
+                   " FROM jobs WHERE id = ?1",
+    [ST_JOB_DESIGN] = "SELECT design FROM jobs WHERE id = ?1",
+    [ST_JOB_MOVE] = "UPDATE jobs SET state = ?3, progress = ?4, message = ?5, updated_s = ?6"
+                    " WHERE id = ?1 AND state = ?2",
+    [ST_JOB_DONE] = "UPDATE jobs SET state = 'done', progress = 1, message = '',"
+                    " result_key = ?2, updated_s = ?3 WHERE id = ?1",
+    [ST_JOBS_RECENT] = "SELECT id, state, progress, cached, key, name, message, created_s,"
+                       " updated_s FROM jobs ORDER BY id DESC LIMIT ?1",
+    [ST_REQUEUE] = "UPDATE jobs SET state = 'queued', progress = 0, updated_s = ?1"
+                   " WHERE state = 'running'",
+    [ST_QUEUED] = "SELECT id FROM jobs WHERE state = 'queued' ORDER BY id",
+    [ST_COUNTS] = "SELECT state, count(*) FROM jobs GROUP BY state",
+};
+
+struct av_cache {
+    sqlite3 *db;
+    sqlite3_stmt *st[ST_COUNT];
+};
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int fail(av_cache *c, const char *what) {
+    fprintf(stderr, "avanet serve: sqlite: %s: %s\n", what, sqlite3_errmsg(c->db));
+    return -1;
+}
+
+/* Reset a statement after use so it holds no read lock between calls. */
+static sqlite3_stmt *stmt(av_cache *c, int i) {
+    sqlite3_stmt *s = c->st[i];
+    sqlite3_reset(s);
+    sqlite3_clear_bindings(s);
+    return s;
+}
+
+static int exec_simple(av_cache *c, int i) {
+    sqlite3_stmt *s = stmt(c, i);
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    return rc == SQLITE_DONE ? 0 : fail(c, statements[i]);
+}
+
+static int begin(av_cache *c) {
+    return exec_simple(c, ST_BEGIN);
+}
+static int commit(av_cache *c) {
+    return exec_simple(c, ST_COMMIT);
+}
+static void rollback(av_cache *c) {
+    if (!sqlite3_get_autocommit(c->db)) exec_simple(c, ST_ROLLBACK);
+}
+
+static int user_version(sqlite3 *db, int *v) {
+    sqlite3_stmt *s = NULL;
+    int rc = sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &s, NULL);
+    if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW)
+        *v = sqlite3_column_int(s, 0);
+    else
+        rc = SQLITE_ERROR;
+    sqlite3_finalize(s);
+    return rc == SQLITE_OK ? 0 : -1;
+}
+
+static int migrate(sqlite3 *db, char *err, int errlen) {
+    int rc = -1, v = 0;
+    char *msg = NULL;
+    if (sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, &msg) != SQLITE_OK) goto cleanup;
+    if (user_version(db, &v) != 0) goto cleanup;
+    if (v > AV_CACHE_SCHEMA) {
+        snprintf(err, (size_t)errlen, "database schema %d is newer than this build's (%d)", v,
+                 AV_CACHE_SCHEMA);
+        goto cleanup;
+    }
+    for (; v < AV_CACHE_SCHEMA; v++) {
+        char set[64];
+        if (sqlite3_exec(db, migrations[v], NULL, NULL, &msg) != SQLITE_OK) goto cleanup;
+        snprintf(set, sizeof set, "PRAGMA user_version = %d", v + 1);
+        if (sqlite3_exec(db, set, NULL, NULL, &msg) != SQLITE_OK) goto cleanup;
+    }
+    if (sqlite3_exec(db, "COMMIT", NULL, NULL, &msg) != SQLITE_OK) goto cleanup;
+    rc = 0;
+cleanup:
+    if (rc != 0) {
+        if (msg)
+            snprintf(err, (size_t)errlen, "migration: %s", msg);
+        else if (!err[0])
+            snprintf(err, (size_t)errlen, "migration: %s", sqlite3_errmsg(db));
+        if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+    }
+    sqlite3_free(msg);
+    return rc;
+}
+
+av_cache *av_cache_open(const char *path, char *err, int errlen) {
+    av_cache *c = calloc(1, sizeof *c);
+    char *msg = NULL;
+    err[0] = '\0';
+    if (!c) {
+        snprintf(err, (size_t)errlen, "out of memory");
+        return NULL;
+    }
+    int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+    if (sqlite3_open_v2(path, &c->db, flags, NULL) != SQLITE_OK) goto fail;
+    sqlite3_busy_timeout(c->db, 5000);
+    /* Debian builds default WAL to synchronous=FULL; NORMAL keeps a commit durable against
+     * a process crash, which is what a restart needs. */
+    if (sqlite3_exec(c->db,
+                     "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
+                     " PRAGMA foreign_keys=ON;",
+                     NULL, NULL, &msg) != SQLITE_OK)
+        goto fail;
+    if (migrate(c->db, err, errlen) != 0) goto fail;
+    for (int i = 0; i < ST_COUNT; i++)
+        if (sqlite3_prepare_v3(c->db, statements[i], -1, SQLITE_PREPARE_PERSISTENT, &c->st[i],
+                               NULL) != SQLITE_OK)
+            goto fail;
+    return c;
+fail:
+    if (!err[0]) snprintf(err, (size_t)errlen, "%s: %s", path, msg ? msg : sqlite3_errmsg(c->db));
+    sqlite3_free(msg);
+    av_cache_close(c);
+    return NULL;
+}
+
+void av_cache_close(av_cache *c) {
+    if (!c) return;
+    for (int i = 0; i < ST_COUNT; i++)
+        sqlite3_finalize(c->st[i]);
+    sqlite3_close(c->db);
+    free(c);
+}
+
+int av_cache_checkpoint(av_cache *c) {
+    char *msg = NULL;
+    int rc =
+        sqlite3_exec(c->db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA optimize;", NULL, NULL, &msg);
+    if (rc != SQLITE_OK) fprintf(stderr, "avanet serve: sqlite: checkpoint: %s\n", msg);
+    sqlite3_free(msg);
+    return rc == SQLITE_OK ? 0 : -1;
+}
+
+static pthread_key_t thread_key;
+static pthread_once_t thread_once = PTHREAD_ONCE_INIT;
+
+static void thread_close(void *p) {
+    av_cache_close(p);
+}
+static void thread_key_make(void) {
+    pthread_key_create(&thread_key, thread_close);
+}
+
+av_cache *av_cache_thread(const char *path) {
+    pthread_once(&thread_once, thread_key_make);
+    av_cache *c = pthread_getspecific(thread_key);
+    if (c) return c;
+    char err[512];
+    c = av_cache_open(path, err, sizeof err);
+    if (!c) {
+        fprintf(stderr, "avanet serve: %s\n", err);
+        return NULL;
+    }
+    pthread_setspecific(thread_key, c);
+    return c;
+}
+
+void av_cache_thread_release(void) {
+    pthread_once(&thread_once, thread_key_make);
+    av_cache_close(pthread_getspecific(thread_key));
+    pthread_setspecific(thread_key, NULL);
+}
+
+static char *column_dup(sqlite3_stmt *s, int col) {
+    const unsigned char *t = sqlite3_column_text(s, col);
+    return strdup(t ? (const char *)t : "");
+}
+
+/* Step a bound statement that selects one text column into *out (caller frees). */
+static int one_text(av_cache *c, sqlite3_stmt *s, const char *what, char **out) {
+    int rc = sqlite3_step(s), found = 0;
+    *out = NULL;
+    if (rc == SQLITE_ROW) {
+        *out = column_dup(s, 0);
+        found = *out ? 1 : -1;
+    } else if (rc != SQLITE_DONE) {
+        found = fail(c, what);
+    }
+    sqlite3_reset(s);
+    return found;
+}
+
+int av_cache_result_get(av_cache *c, const char *key, char **json) {
+    sqlite3_stmt *s = stmt(c, ST_RESULT_GET);
+    sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
+    return one_text(c, s, "result get", json);
+}
+
+int av_cache_job_insert(av_cache *c, const char *key, const char *name, const char *design,
+                        av_job_state state, int cached, int64_t *id) {
+    sqlite3_stmt *s = stmt(c, ST_JOB_INSERT);
+    sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 2, name ? name : "", -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 3, design, -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 4, av_job_state_name(state), -1, SQLITE_STATIC);
+    sqlite3_bind_double(s, 5, state == AV_JOB_DONE ? 1.0 : 0.0);
+    sqlite3_bind_int(s, 6, cached != 0);
+    if (state == AV_JOB_DONE)
+        sqlite3_bind_text(s, 7, key, -1, SQLITE_STATIC);
+    else
+        sqlite3_bind_null(s, 7);
+    sqlite3_bind_double(s, 8, now_s());
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    if (rc != SQLITE_DONE) return fail(c, "job insert");
+    *id = sqlite3_last_insert_rowid(c->db);
+    return 0;
+}
+
+int av_cache_job_delete(av_cache *c, int64_t id) {
+    sqlite3_stmt *s = stmt(c, ST_JOB_DELETE);
+    sqlite3_bind_int64(s, 1, id);
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    return rc == SQLITE_DONE ? 0 : fail(c, "job delete");
+}
+
+void av_job_row_free(av_job_row *r) {
+    free(r->name);
+    free(r->message);
+    r->name = r->message = NULL;
+}
+
+static void read_row(sqlite3_stmt *s, av_job_row *r) {
+    memset(r, 0, sizeof *r);
+    r->id = sqlite3_column_int64(s, 0);
+    r->state = state_from_name((const char *)sqlite3_column_text(s, 1));
+    r->progress = sqlite3_column_double(s, 2);
+    r->eta_s = r->state == AV_JOB_DONE ? 0.0 : -1.0;
+    r->cached = sqlite3_column_int(s, 3);
+    const unsigned char *k = sqlite3_column_text(s, 4);
+    snprintf(r->key, sizeof r->key, "%s", k ? (const char *)k : "");
+    r->name = column_dup(s, 5);
+    r->message = column_dup(s, 6);
+    r->created_s = sqlite3_column_double(s, 7);
+    r->updated_s = sqlite3_column_double(s, 8);
+}
+
+int av_cache_job_get(av_cache *c, int64_t id, av_job_row *row) {
+    sqlite3_stmt *s = stmt(c, ST_JOB_GET);
+    sqlite3_bind_int64(s, 1, id);
+    int rc = sqlite3_step(s), out = 0;
+    if (rc == SQLITE_ROW) {
+        read_row(s, row);
+        out = row->name && row->message ? 1 : -1;
+        if (out < 0) av_job_row_free(row);
+    } else if (rc != SQLITE_DONE) {
+        out = fail(c, "job get");
+    }
+    sqlite3_reset(s);
+    return out;
+}
+
+int av_cache_job_design(av_cache *c, int64_t id, char **design) {
+    sqlite3_stmt *s = stmt(c, ST_JOB_DESIGN);
+    sqlite3_bind_int64(s, 1, id);
+    return one_text(c, s, "job design", design);
+}
+
+int av_cache_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state to, double progress,
+                      const char *message) {
+    if (begin(c) != 0) return -1;
+    sqlite3_stmt *s = stmt(c, ST_JOB_MOVE);
+    sqlite3_bind_int64(s, 1, id);
+    sqlite3_bind_text(s, 2, av_job_state_name(from), -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 3, av_job_state_name(to), -1, SQLITE_STATIC);
+    sqlite3_bind_double(s, 4, progress);
+    sqlite3_bind_text(s, 5, message ? message : "", -1, SQLITE_STATIC);
+    sqlite3_bind_double(s, 6, now_s());
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    if (rc != SQLITE_DONE) {
+        fail(c, "job move");
+        rollback(c);
+        return -1;
+    }
+    int changed = sqlite3_changes(c->db) > 0;
+    if (commit(c) != 0) {
+        rollback(c);
+        return -1;
+    }
+    return changed;
+}
+
+int av_cache_job_done(av_cache *c, int64_t id, const char *key, const char *result,
+                      double solve_s) {
+    int rc = -1;
+    double t = now_s();
+    if (begin(c) != 0) return -1;
+    sqlite3_stmt *s = stmt(c, ST_RESULT_PUT);
+    sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 2, result, -1, SQLITE_STATIC);
+    sqlite3_bind_double(s, 3, solve_s);
+    sqlite3_bind_double(s, 4, t);
+    if (sqlite3_step(s) != SQLITE_DONE) {
+        fail(c, "result put");
+        goto cleanup;
+    }
+    sqlite3_reset(s);
+    s = stmt(c, ST_JOB_DONE);
+    sqlite3_bind_int64(s, 1, id);
+    sqlite3_bind_text(s, 2, key, -1, SQLITE_STATIC);
+    sqlite3_bind_double(s, 3, t);
+    if (sqlite3_step(s) != SQLITE_DONE) {
+        fail(c, "job done");
+        goto cleanup;
+    }
+    sqlite3_reset(s);
+    rc = commit(c);
+cleanup:
+    sqlite3_reset(s);
+    if (rc != 0) rollback(c);
+    return rc;
+}
+
+int av_cache_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_job_row *row),
+                         void *ctx) {
+    sqlite3_stmt *s = stmt(c, ST_JOBS_RECENT);
+    sqlite3_bind_int(s, 1, limit);
+    int rc;
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+        av_job_row r;
+        read_row(s, &r);
+        if (r.name && r.message) fn(ctx, &r);
+        av_job_row_free(&r);
+    }
+    sqlite3_reset(s);
+    return rc == SQLITE_DONE ? 0 : fail(c, "jobs recent");
+}
+
+int av_cache_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx) {
+    if (begin(c) != 0) return -1;
+    sqlite3_stmt *s = stmt(c, ST_REQUEUE);
+    sqlite3_bind_double(s, 1, now_s());
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    if (rc != SQLITE_DONE || commit(c) != 0) {
+        fail(c, "requeue");
+        rollback(c);
+        return -1;
+    }
+    s = stmt(c, ST_QUEUED);
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW)
+        fn(ctx, sqlite3_column_int64(s, 0));
+    sqlite3_reset(s);
+    return rc == SQLITE_DONE ? 0 : fail(c, "queued jobs");
+}
+
+int av_cache_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]) {
+    for (int i = 0; i < AV_JOB_NSTATES; i++)
+        counts[i] = 0;
+    sqlite3_stmt *s = stmt(c, ST_COUNTS);
+    int rc;
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW)
+        counts[state_from_name((const char *)sqlite3_column_text(s, 0))] +=
+            sqlite3_column_int64(s, 1);
+    sqlite3_reset(s);
+    return rc == SQLITE_DONE ? 0 : fail(c, "counts");
+}

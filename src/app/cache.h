@@ -1,0 +1,105 @@
+/*
+ * cache.h — the service's SQLite store: jobs and the results they produced, keyed by the
+ * design key (SHA-256 of the canonical design + solver version, design.h av_design_key).
+ *
+ * One av_cache per thread (SQLite connections are opened NOMUTEX and never shared);
+ * av_cache_thread() hands each thread its own, opened on first use and closed when the
+ * thread exits. Every connection runs WAL, synchronous=NORMAL, foreign keys and a 5 s
+ * busy timeout; writes take BEGIN IMMEDIATE; statements are prepared once per connection.
+ * Functions return 0 on success and -1 on a database error (logged on stderr).
+ */
+#ifndef AVANET_CACHE_H
+#define AVANET_CACHE_H
+
+#include <stdint.h>
+
+/** Job states of API.md; the integer values are not stored (the database keeps text). */
+typedef enum {
+    AV_JOB_QUEUED = 0,
+    AV_JOB_RUNNING,
+    AV_JOB_DONE,
+    AV_JOB_FAILED,
+    AV_JOB_CANCELLED,
+    AV_JOB_NSTATES
+} av_job_state;
+
+/** "queued", "running", …; static strings. */
+const char *av_job_state_name(av_job_state s);
+
+/** The schema version this build writes (PRAGMA user_version). */
+#define AV_CACHE_SCHEMA 1
+
+typedef struct av_cache av_cache;
+
+/** One row of the jobs table, as the API shows it. Strings are owned (av_job_row_free). */
+typedef struct av_job_row {
+    int64_t id;
+    av_job_state state;
+    double progress; /**< 0..1 */
+    double eta_s;    /**< negative when unknown */
+    int cached;      /**< answered from the cache without a solve */
+    char key[65];
+    char *name;                  /**< the design's "name" ("" when none) */
+    char *message;               /**< why it failed, or "" */
+    double created_s, updated_s; /**< Unix time, s */
+} av_job_row;
+
+void av_job_row_free(av_job_row *r);
+
+/**
+ * Open (creating and migrating if needed) the database at path for the calling thread.
+ * Returns NULL on failure with a message in err.
+ */
+av_cache *av_cache_open(const char *path, char *err, int errlen);
+/** Finalize the statements and close. NULL is a no-op. */
+void av_cache_close(av_cache *c);
+/** PRAGMA wal_checkpoint(TRUNCATE) and PRAGMA optimize, for a clean shutdown. */
+int av_cache_checkpoint(av_cache *c);
+
+/**
+ * The calling thread's connection to path (opened on first call, closed at thread exit).
+ * Returns NULL when it cannot be opened (the error is logged).
+ */
+av_cache *av_cache_thread(const char *path);
+/** Close the calling thread's connection now (the main thread, which never exits early). */
+void av_cache_thread_release(void);
+
+/** Result text of key into *json (caller frees). Returns 1 found, 0 absent, -1 error. */
+int av_cache_result_get(av_cache *c, const char *key, char **json);
+
+/**
+ * Insert a job. state is AV_JOB_QUEUED for a job to solve, or AV_JOB_DONE with cached=1 for
+ * a submission answered from the results table (which must hold key). design is the
+ * submitted text (copied). *id receives the new job id.
+ */
+int av_cache_job_insert(av_cache *c, const char *key, const char *name, const char *design,
+                        av_job_state state, int cached, int64_t *id);
+/** Delete a job row (a submission the queue refused). */
+int av_cache_job_delete(av_cache *c, int64_t id);
+/** Read one job. Returns 1 found, 0 absent, -1 error. */
+int av_cache_job_get(av_cache *c, int64_t id, av_job_row *row);
+/** The submitted design text of a job (caller frees). Returns 1, 0 absent, -1 error. */
+int av_cache_job_design(av_cache *c, int64_t id, char **design);
+/**
+ * Move a job from state from to state to (progress and message set, message may be
+ * NULL). Returns 1 when the row was in state from and changed, 0 when not, -1 on error.
+ */
+int av_cache_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state to, double progress,
+                      const char *message);
+/**
+ * A solve finished: store result under key (replacing an older one) and mark the job
+ * done, in one transaction. solve_s is the wall time of the solve.
+ */
+int av_cache_job_done(av_cache *c, int64_t id, const char *key, const char *result, double solve_s);
+/** The most recent jobs, newest first: calls fn for each of at most limit rows. */
+int av_cache_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_job_row *row),
+                         void *ctx);
+/**
+ * After a restart: every running job back to queued, then fn for each queued job in
+ * submission order.
+ */
+int av_cache_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx);
+/** Number of jobs in each state into counts[AV_JOB_NSTATES]. */
+int av_cache_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]);
+
+#endif

@@ -1,0 +1,274 @@
+/*
+ * jobs.c — worker pool, queue and job lifecycle (see jobs.h).
+ */
+#include "jobs.h"
+
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "avanet/design.h"
+#include "cache.h"
+#include "jobq.h"
+
+typedef struct worker {
+    av_jobs *pool;
+    pthread_t thread;
+    int started;
+    /* Guarded by pool->lock. */
+    int64_t job; /* 0 when idle */
+    int cancel;
+    double progress, eta_s;
+} worker;
+
+struct av_jobs {
+    char *db_path;
+    pthread_mutex_t lock;
+    pthread_cond_t wake;
+    av_jobq queue;
+    int queue_limit;
+    int stopping;
+    int n_workers;
+    worker *workers;
+    int64_t solves;
+    double solve_s;
+};
+
+static double mono_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The solver's per-step hook: record progress, and ask it to stop when cancelled or when the
+ * service shuts down. */
+static int on_progress(void *ctx, double fraction, double eta_s) {
+    worker *w = ctx;
+    av_jobs *j = w->pool;
+    pthread_mutex_lock(&j->lock);
+    if (fraction >= 0 && fraction <= 1) w->progress = fraction;
+    w->eta_s = eta_s;
+    int stop = w->cancel || j->stopping;
+    pthread_mutex_unlock(&j->lock);
+    return stop;
+}
+
+/* The status string inside a result ("ok", "unstable", "failed"), and its first message. */
+static const char *result_status(const cJSON *r, const char **message) {
+    const cJSON *st = cJSON_GetObjectItemCaseSensitive(r, "status");
+    const cJSON *msgs = cJSON_GetObjectItemCaseSensitive(r, "messages");
+    const cJSON *m0 = cJSON_GetArrayItem(msgs, 0);
+    *message = cJSON_IsString(m0) ? m0->valuestring : "the solver failed";
+    return cJSON_IsString(st) ? st->valuestring : "failed";
+}
+
+static void solve_one(worker *w, av_cache *db, int64_t id) {
+    av_jobs *j = w->pool;
+    char *design = NULL, *text = NULL;
+    cJSON *result = NULL;
+    av_job_row row = {0};
+    av_errors e;
+    av_errors_init(&e);
+
+    if (av_cache_job_move(db, id, AV_JOB_QUEUED, AV_JOB_RUNNING, 0.0, NULL) != 1) goto cleanup;
+    if (av_cache_job_get(db, id, &row) != 1 || av_cache_job_design(db, id, &design) != 1) {
+        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, "job record unreadable");
+        goto cleanup;
+    }
+    av_hooks hooks = {on_progress, w};
+    double t0 = mono_s();
+    int rc = av_run_json(design, strlen(design), &hooks, &result, &e);
+    double wall = mono_s() - t0;
+
+    pthread_mutex_lock(&j->lock);
+    int cancelled = w->cancel;
+    if (rc != AV_ECANCEL) {
+        j->solves++;
+        j->solve_s += wall;
+    }
+    pthread_mutex_unlock(&j->lock);
+
+    if (rc == AV_ECANCEL) {
+        if (cancelled)
+            av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_CANCELLED, 0.0,
+                              "cancelled on request");
+        else /* shutdown: run it again at the next start */
+            av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_QUEUED, 0.0, NULL);
+        goto cleanup;
+    }
+    if (rc != AV_OK || !result) {
+        const char *m = e.count ? av_errors_first_message(&e) : "the solver failed";
+        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, m);
+        goto cleanup;
+    }
+    const char *msg = NULL;
+    if (strcmp(result_status(result, &msg), "failed") == 0) {
+        /* An internal failure is not a property of the design: never cache it. */
+        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, msg);
+        goto cleanup;
+    }
+    text = cJSON_PrintUnformatted(result);
+    if (!text || av_cache_job_done(db, id, row.key, text, wall) != 0)
+        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, "result not stored");
+cleanup:
+    cJSON_Delete(result);
+    free(text);
+    free(design);
+    av_job_row_free(&row);
+    av_errors_free(&e);
+}
+
+static void *worker_main(void *arg) {
+    worker *w = arg;
+    av_jobs *j = w->pool;
+    av_cache *db = av_cache_thread(j->db_path);
+    if (!db) return NULL;
+    for (;;) {
+        int64_t id = 0;
+        pthread_mutex_lock(&j->lock);
+        while (!j->stopping && j->queue.len == 0)
+            pthread_cond_wait(&j->wake, &j->lock);
+        if (j->stopping) {
+            pthread_mutex_unlock(&j->lock);
+            break;
+        }
+        av_jobq_pop(&j->queue, &id);
+        /* Claimed under the lock, so a DELETE finds the job either queued or here. */
+        w->job = id;
+        w->cancel = 0;
+        w->progress = 0.0;
+        w->eta_s = -1.0;
+        pthread_mutex_unlock(&j->lock);
+
+        solve_one(w, db, id);
+
+        pthread_mutex_lock(&j->lock);
+        w->job = 0;
+        pthread_mutex_unlock(&j->lock);
+    }
+    return NULL;
+}
+
+static void requeue_one(void *ctx, int64_t id) {
+    av_jobs *j = ctx;
+    if (av_jobq_push(&j->queue, id) != 0)
+        fprintf(stderr, "avanet serve: out of memory re-queueing job %lld\n", (long long)id);
+}
+
+av_jobs *av_jobs_start(const char *db_path, int workers, int queue_limit, char *err, int errlen) {
+    av_jobs *j = calloc(1, sizeof *j);
+    if (!j || !(j->db_path = strdup(db_path)) ||
+        !(j->workers = calloc((size_t)workers, sizeof *j->workers))) {
+        snprintf(err, (size_t)errlen, "out of memory");
+        goto fail;
+    }
+    pthread_mutex_init(&j->lock, NULL);
+    pthread_cond_init(&j->wake, NULL);
+    av_jobq_init(&j->queue);
+    j->queue_limit = queue_limit;
+    j->n_workers = workers;
+
+    av_cache *db = av_cache_thread(db_path);
+    if (!db || av_cache_requeue(db, requeue_one, j) != 0) {
+        snprintf(err, (size_t)errlen, "cannot open or read the database %s", db_path);
+        goto fail;
+    }
+    if (j->queue.len)
+        fprintf(stderr, "avanet serve: %d job(s) queued from an earlier run\n", j->queue.len);
+    for (int i = 0; i < workers; i++) {
+        j->workers[i].pool = j;
+        if (pthread_create(&j->workers[i].thread, NULL, worker_main, &j->workers[i]) != 0) {
+            snprintf(err, (size_t)errlen, "cannot start worker thread %d", i);
+            goto fail;
+        }
+        j->workers[i].started = 1;
+    }
+    return j;
+fail:
+    av_jobs_free(j);
+    return NULL;
+}
+
+int av_jobs_submit(av_jobs *j, int64_t id) {
+    int rc = AV_SUBMIT_OK;
+    pthread_mutex_lock(&j->lock);
+    if (j->stopping)
+        rc = AV_SUBMIT_STOPPING;
+    else if (j->queue.len >= j->queue_limit)
+        rc = AV_SUBMIT_FULL;
+    else if (av_jobq_push(&j->queue, id) != 0)
+        rc = AV_SUBMIT_NOMEM;
+    else
+        pthread_cond_signal(&j->wake);
+    pthread_mutex_unlock(&j->lock);
+    return rc;
+}
+
+int av_jobs_cancel(av_jobs *j, int64_t id) {
+    int rc = AV_CANCEL_UNKNOWN;
+    pthread_mutex_lock(&j->lock);
+    if (av_jobq_remove(&j->queue, id)) {
+        rc = AV_CANCEL_DEQUEUED;
+    } else {
+        for (int i = 0; i < j->n_workers; i++)
+            if (j->workers[i].job == id) {
+                j->workers[i].cancel = 1;
+                rc = AV_CANCEL_SIGNALLED;
+            }
+    }
+    pthread_mutex_unlock(&j->lock);
+    return rc;
+}
+
+int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s) {
+    int found = 0;
+    pthread_mutex_lock(&j->lock);
+    for (int i = 0; i < j->n_workers && !found; i++)
+        if (j->workers[i].job == id) {
+            *progress = j->workers[i].progress;
+            *eta_s = j->workers[i].eta_s;
+            found = 1;
+        }
+    pthread_mutex_unlock(&j->lock);
+    return found;
+}
+
+void av_jobs_stats_get(av_jobs *j, av_jobs_stats *s) {
+    pthread_mutex_lock(&j->lock);
+    s->queue_depth = j->queue.len;
+    s->queue_limit = j->queue_limit;
+    s->workers = j->n_workers;
+    s->busy = 0;
+    for (int i = 0; i < j->n_workers; i++)
+        s->busy += j->workers[i].job != 0;
+    s->solves = j->solves;
+    s->solve_s = j->solve_s;
+    pthread_mutex_unlock(&j->lock);
+}
+
+void av_jobs_stop(av_jobs *j) {
+    if (!j || !j->workers) return;
+    pthread_mutex_lock(&j->lock);
+    j->stopping = 1;
+    pthread_cond_broadcast(&j->wake);
+    pthread_mutex_unlock(&j->lock);
+    for (int i = 0; i < j->n_workers; i++)
+        if (j->workers[i].started) pthread_join(j->workers[i].thread, NULL);
+    for (int i = 0; i < j->n_workers; i++)
+        j->workers[i].started = 0;
+}
+
+void av_jobs_free(av_jobs *j) {
+    if (!j) return;
+    if (j->workers) {
+        av_jobs_stop(j);
+        pthread_cond_destroy(&j->wake);
+        pthread_mutex_destroy(&j->lock);
+        av_jobq_free(&j->queue);
+    }
+    free(j->workers);
+    free(j->db_path);
+    free(j);
+}

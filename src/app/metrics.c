@@ -1,0 +1,80 @@
+/*
+ * metrics.c — Prometheus text format of the service counters (see metrics.h).
+ */
+#include "metrics.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+typedef struct buf {
+    char *p;
+    size_t len, cap;
+    int failed;
+} buf;
+
+static void put(buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void put(buf *b, const char *fmt, ...) {
+    if (b->failed) return;
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        int n = vsnprintf(b->p + b->len, b->cap - b->len, fmt, ap);
+        va_end(ap);
+        if (n < 0) {
+            b->failed = 1;
+            return;
+        }
+        if ((size_t)n < b->cap - b->len) {
+            b->len += (size_t)n;
+            return;
+        }
+        size_t ncap = b->cap * 2 + (size_t)n;
+        char *np = realloc(b->p, ncap);
+        if (!np) {
+            b->failed = 1;
+            return;
+        }
+        b->p = np;
+        b->cap = ncap;
+    }
+}
+
+static void head(buf *b, const char *name, const char *type, const char *help) {
+    put(b, "# HELP %s %s\n# TYPE %s %s\n", name, help, name, type);
+}
+
+char *av_metrics_format(const av_metrics *m) {
+    buf b = {malloc(2048), 0, 2048, 0};
+    if (!b.p) return NULL;
+    b.p[0] = '\0';
+    head(&b, "avanet_jobs", "gauge", "Jobs in the database by state.");
+    for (int i = 0; i < AV_JOB_NSTATES; i++)
+        put(&b, "avanet_jobs{status=\"%s\"} %lld\n", av_job_state_name((av_job_state)i),
+            (long long)m->jobs[i]);
+    head(&b, "avanet_queue_depth", "gauge", "Jobs waiting for a worker.");
+    put(&b, "avanet_queue_depth %d\n", m->queue_depth);
+    head(&b, "avanet_queue_limit", "gauge", "Waiting jobs beyond which submissions get 429.");
+    put(&b, "avanet_queue_limit %d\n", m->queue_limit);
+    head(&b, "avanet_workers", "gauge", "Solver worker threads.");
+    put(&b, "avanet_workers %d\n", m->workers);
+    head(&b, "avanet_workers_busy", "gauge", "Workers solving now.");
+    put(&b, "avanet_workers_busy %d\n", m->busy);
+    head(&b, "avanet_solve_seconds", "summary", "Wall time of finished solves.");
+    put(&b, "avanet_solve_seconds_sum %.6f\n", m->solve_s);
+    put(&b, "avanet_solve_seconds_count %lld\n", (long long)m->solves);
+    head(&b, "avanet_cache_hits_total", "counter", "Submissions answered from the cache.");
+    put(&b, "avanet_cache_hits_total %lld\n", (long long)m->cache_hits);
+    head(&b, "avanet_cache_misses_total", "counter", "Submissions queued for a solve.");
+    put(&b, "avanet_cache_misses_total %lld\n", (long long)m->cache_misses);
+    head(&b, "avanet_http_responses_total", "counter", "HTTP responses by status class.");
+    for (int c = 1; c <= 5; c++)
+        put(&b, "avanet_http_responses_total{code=\"%dxx\"} %lld\n", c, (long long)m->responses[c]);
+    head(&b, "avanet_uptime_seconds", "gauge", "Seconds since the service started.");
+    put(&b, "avanet_uptime_seconds %.3f\n", m->uptime_s);
+    if (b.failed) {
+        free(b.p);
+        return NULL;
+    }
+    return b.p;
+}
