@@ -1,0 +1,56 @@
+"""Crash and shutdown: kill -9 while jobs run, restart, every job finishes and the database is
+intact; SIGTERM puts a running job back in the queue and exits 0."""
+import signal
+import sqlite3
+
+from avanet_daemon import Daemon, load_design, variant
+
+FAST = load_design("column")
+MEDIUM = variant(FAST, duration_s=FAST["simulation"]["duration_s"] * 10, name="medium")
+
+
+def integrity(db):
+    con = sqlite3.connect(db)
+    try:
+        return con.execute("PRAGMA integrity_check").fetchone()[0]
+    finally:
+        con.close()
+
+
+def test_kill_9_while_jobs_run_then_restart(tmp_path):
+    d = Daemon(tmp_path, "--workers", "1").start()
+    ids = [d.submit(variant(MEDIUM, density=250 + 10 * i)).json()["job"] for i in range(4)]
+    assert d.wait(ids[0], states=("running", "done"))["status"] == "running"
+    d.kill()  # SIGKILL: no cleanup at all
+    again = Daemon(tmp_path, "--workers", "2").start()
+    try:
+        assert "queued from an earlier run" in again.log_text()
+        for i in ids:
+            assert again.wait(i)["status"] == "done", i
+            assert again.get(f"/api/v1/jobs/{i}/result").status == 200
+    finally:
+        assert again.stop() == 0
+    assert integrity(tmp_path / "avanet.db") == "ok"
+
+
+def test_sigterm_requeues_running_job_and_exits_0(tmp_path):
+    d = Daemon(tmp_path, "--workers", "1").start()
+    slow = variant(FAST, duration_s=FAST["simulation"]["duration_s"] * 200, name="slow")
+    job = d.submit(slow).json()["job"]
+    assert d.wait(job, states=("running", "done"))["status"] == "running"
+    assert d.stop(signal.SIGTERM) == 0
+    con = sqlite3.connect(tmp_path / "avanet.db")
+    state = con.execute("SELECT state FROM jobs WHERE id = ?", (job,)).fetchone()[0]
+    version = con.execute("PRAGMA user_version").fetchone()[0]
+    con.close()
+    assert state == "queued"
+    assert version >= 1
+    wal = tmp_path / "avanet.db-wal"
+    assert not wal.exists() or wal.stat().st_size == 0
+    assert integrity(tmp_path / "avanet.db") == "ok"
+    # Started again, the job is taken up (and can be cancelled).
+    again = Daemon(tmp_path, "--workers", "1").start()
+    assert again.wait(job, states=("running", "done"))["status"] in ("running", "done")
+    again.request("DELETE", f"/api/v1/jobs/{job}")
+    assert again.wait(job)["status"] in ("cancelled", "done")
+    assert again.stop(signal.SIGINT) == 0
