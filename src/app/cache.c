@@ -281,8 +281,27 @@ int av_cache_result_get(av_cache *c, const char *key, char **json) {
     return one_text(c, s, "result get", json);
 }
 
+/* Finish the write transaction the caller began with one bound statement. Returns the
+ * number of rows changed (COMMIT leaves sqlite3_changes() alone), or -1. */
+static int write_one(av_cache *c, sqlite3_stmt *s, const char *what) {
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    if (rc != SQLITE_DONE) {
+        fail(c, what);
+        rollback(c);
+        return -1;
+    }
+    int changed = sqlite3_changes(c->db);
+    if (commit(c) != 0) {
+        rollback(c);
+        return -1;
+    }
+    return changed;
+}
+
 int av_cache_job_insert(av_cache *c, const char *key, const char *name, const char *design,
                         av_job_state state, int cached, int64_t *id) {
+    if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_JOB_INSERT);
     sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
     sqlite3_bind_text(s, 2, name ? name : "", -1, SQLITE_STATIC);
@@ -295,19 +314,16 @@ int av_cache_job_insert(av_cache *c, const char *key, const char *name, const ch
     else
         sqlite3_bind_null(s, 7);
     sqlite3_bind_double(s, 8, now_s());
-    int rc = sqlite3_step(s);
-    sqlite3_reset(s);
-    if (rc != SQLITE_DONE) return fail(c, "job insert");
+    if (write_one(c, s, "job insert") < 0) return -1;
     *id = sqlite3_last_insert_rowid(c->db);
     return 0;
 }
 
 int av_cache_job_delete(av_cache *c, int64_t id) {
+    if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_JOB_DELETE);
     sqlite3_bind_int64(s, 1, id);
-    int rc = sqlite3_step(s);
-    sqlite3_reset(s);
-    return rc == SQLITE_DONE ? 0 : fail(c, "job delete");
+    return write_one(c, s, "job delete") < 0 ? -1 : 0;
 }
 
 void av_job_row_free(av_job_row *r) {
@@ -362,19 +378,8 @@ int av_cache_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state t
     sqlite3_bind_double(s, 4, progress);
     sqlite3_bind_text(s, 5, message ? message : "", -1, SQLITE_STATIC);
     sqlite3_bind_double(s, 6, now_s());
-    int rc = sqlite3_step(s);
-    sqlite3_reset(s);
-    if (rc != SQLITE_DONE) {
-        fail(c, "job move");
-        rollback(c);
-        return -1;
-    }
-    int changed = sqlite3_changes(c->db) > 0;
-    if (commit(c) != 0) {
-        rollback(c);
-        return -1;
-    }
-    return changed;
+    int changed = write_one(c, s, "job move");
+    return changed < 0 ? -1 : changed > 0;
 }
 
 int av_cache_job_done(av_cache *c, int64_t id, const char *key, const char *result,
@@ -427,13 +432,8 @@ int av_cache_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx) 
     if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_REQUEUE);
     sqlite3_bind_double(s, 1, now_s());
-    int rc = sqlite3_step(s);
-    sqlite3_reset(s);
-    if (rc != SQLITE_DONE || commit(c) != 0) {
-        fail(c, "requeue");
-        rollback(c);
-        return -1;
-    }
+    if (write_one(c, s, "requeue") < 0) return -1;
+    int rc;
     s = stmt(c, ST_QUEUED);
     while ((rc = sqlite3_step(s)) == SQLITE_ROW)
         fn(ctx, sqlite3_column_int64(s, 0));

@@ -1,0 +1,57 @@
+#!/bin/sh
+# HTTP latency of avanet serve under wrk (32 connections, 2 threads, 10 s each):
+#   GET  /api/v1/health
+#   GET  /api/v1/jobs/{id}/result   a finished job's result, read from the SQLite cache
+#   POST /api/v1/designs            a design solved before (answered "cached": true)
+# Usage: bench/http.sh BUILD/avanet [DESIGN.json]. Prints p50 and p99 per endpoint.
+set -e
+BIN=${1:-build/avanet}
+DESIGN=${2:-tests/data/designs/column.json}
+DUR=${AVANET_BENCH_DURATION:-10s}
+tmp=$(mktemp -d)
+trap 'kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT
+
+"$BIN" serve --port 0 --db "$tmp/bench.db" --web "$tmp/none" --cases "$tmp/none" \
+    --workers 1 2>"$tmp/log" &
+pid=$!
+port=""
+for _ in $(seq 100); do
+    port=$(sed -n 's/.*listening on http:\/\/[^:]*:\([0-9]*\).*/\1/p' "$tmp/log")
+    [ -n "$port" ] && break
+    sleep 0.1
+done
+[ -n "$port" ] || { cat "$tmp/log"; exit 1; }
+base="http://127.0.0.1:$port"
+
+job=$(curl -s -H 'Content-Type: application/json' --data-binary @"$DESIGN" \
+    "$base/api/v1/designs" | sed -n 's/.*"job":\([0-9]*\).*/\1/p')
+for _ in $(seq 600); do
+    curl -s "$base/api/v1/jobs/$job" | grep -q '"status":"done"' && break
+    sleep 0.5
+done
+curl -s "$base/api/v1/jobs/$job" | grep -q '"status":"done"' || { echo "job $job not done"; exit 1; }
+
+cat >"$tmp/post.lua" <<LUA
+wrk.method = "POST"
+wrk.headers["Content-Type"] = "application/json"
+local f = io.open("$DESIGN", "rb")
+wrk.body = f:read("*a")
+f:close()
+LUA
+
+run() { # label, then wrk arguments
+    label=$1
+    shift
+    out=$(wrk -t2 -c32 -d"$DUR" --latency "$@")
+    p50=$(echo "$out" | awk '$1 == "50%" {print $2}')
+    p99=$(echo "$out" | awk '$1 == "99%" {print $2}')
+    rps=$(echo "$out" | awk '/Requests\/sec/ {print $2}')
+    non2xx=$(echo "$out" | awk '/Non-2xx/ {print $NF}')
+    printf '%-34s p50 %-9s p99 %-9s %10s req/s%s\n' "$label" "$p50" "$p99" "$rps" \
+        "${non2xx:+ (non-2xx: $non2xx)}"
+}
+
+echo "bench-http: wrk -t2 -c32 -d$DUR, $(nproc) cores, design $DESIGN"
+run "GET /api/v1/health" "$base/api/v1/health"
+run "GET /api/v1/jobs/$job/result (cached)" "$base/api/v1/jobs/$job/result"
+run "POST /api/v1/designs (cached: true)" -s "$tmp/post.lua" "$base/api/v1/designs"
