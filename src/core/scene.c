@@ -1,12 +1,13 @@
 /*
- * scene.c — ownership of the plain-data scene and result (scene.h).
+ * scene.c — releasing what a scene and a result own (avanet/scene.h).
  */
+#include "avanet/scene.h"
+
 #include <stdlib.h>
 #include <string.h>
 
-#include "avanet/scene.h"
-
 void av_scene_release(av_scene *s) {
+    if (!s) return;
     free(s->layers);
     free(s->poles);
     free(s->net.panels);
@@ -14,27 +15,26 @@ void av_scene_release(av_scene *s) {
 }
 
 void av_result_release(av_result *r) {
-    for (int p = 0; p < r->n_poles && r->poles; p++)
-        free(r->poles[p].profile_n);
-    void *owned[] = {r->net.nodes_m,
-                     r->net.initial_nodes_m,
-                     r->net.fixed,
-                     r->net.wires,
-                     r->net.wire_kind,
-                     r->net.tension_n,
-                     r->net.utilisation,
-                     r->fixed_points,
-                     r->poles,
-                     r->snow.x2_m,
-                     r->snow.x3_m,
-                     r->snow.displacement_m,
-                     r->snow.velocity_m_s,
-                     r->snow.bond_fraction,
-                     r->history.time_s,
-                     r->history.structure_force_n,
-                     r->history.max_deflection_m,
-                     r->history.base_friction_n};
-    for (size_t i = 0; i < sizeof owned / sizeof *owned; i++)
-        free(owned[i]);
+    if (!r) return;
+    free(r->net.nodes_m);
+    free(r->net.initial_nodes_m);
+    free(r->net.fixed);
+    free(r->net.wires);
+    free(r->net.wire_kind);
+    free(r->net.tension_n);
+    free(r->net.utilisation);
+    free(r->fixed_points);
+    for (int i = 0; i < r->n_poles && r->poles; i++)
+        free(r->poles[i].profile_n);
+    free(r->poles);
+    free(r->snow.x2_m);
+    free(r->snow.x3_m);
+    free(r->snow.displacement_m);
+    free(r->snow.velocity_m_s);
+    free(r->snow.bond_fraction);
+    free(r->history.time_s);
+    free(r->history.structure_force_n);
+    free(r->history.max_deflection_m);
+    free(r->history.base_friction_n);
     memset(r, 0, sizeof *r);
 }
