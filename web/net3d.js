@@ -1,0 +1,113 @@
+// net3d.js — the deformed net in 3-D with three.js: wires coloured by tension, the initial
+// shape faint behind it, fixed points marked, orbit (drag or arrow keys) and zoom (wheel).
+// Axes: three's x = x2 (across), y = x3 (normal to the slope), z = x1 (down the slope),
+// so the default camera stands below the net looking up the slope.
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { colour, colourBar, range } from './util.js';
+
+let view = null;
+
+function toVec(p) {
+  return [p[1], p[2], p[0]];
+}
+
+function lines(nodes, wires, colours, opacity) {
+  const pos = new Float32Array(wires.length * 6);
+  wires.forEach(([a, b], k) => {
+    pos.set(toVec(nodes[a]), 6 * k);
+    pos.set(toVec(nodes[b]), 6 * k + 3);
+  });
+  const geo = new THREE.BufferGeometry();
+  geo.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  let mat;
+  if (colours) {
+    geo.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+    mat = new THREE.LineBasicMaterial({ vertexColors: true });
+  } else {
+    mat = new THREE.LineBasicMaterial({ color: 0x8a94a6, transparent: true, opacity });
+  }
+  return new THREE.LineSegments(geo, mat);
+}
+
+function dispose() {
+  if (!view) return;
+  view.controls.dispose();
+  view.scene.traverse((o) => {
+    if (o.geometry) o.geometry.dispose();
+    if (o.material) o.material.dispose();
+  });
+  view.renderer.dispose();
+  view.ro.disconnect();
+  view = null;
+}
+
+/** Draw result.net into the canvas; the colour bar goes into bar (tension in kN). */
+export function drawNet(canvas, bar, net) {
+  dispose();
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  renderer.setClearColor(0xffffff, 1);
+  const scene = new THREE.Scene();
+
+  const [tlo, thi] = range(net.tension_n);
+  const cols = new Float32Array(net.wires.length * 6);
+  net.wires.forEach((_, k) => {
+    const c = colour((net.tension_n[k] - tlo) / (thi - tlo)).map((x) => x / 255);
+    cols.set(c, 6 * k);
+    cols.set(c, 6 * k + 3);
+  });
+  const initial = net.initial_nodes_m || net.nodes_m;
+  scene.add(lines(initial, net.wires, null, 0.35));
+  scene.add(lines(net.nodes_m, net.wires, cols));
+
+  const box = new THREE.Box3();
+  for (const p of net.nodes_m.concat(initial)) box.expandByPoint(new THREE.Vector3(...toVec(p)));
+  const size = box.getSize(new THREE.Vector3());
+  const centre = box.getCenter(new THREE.Vector3());
+  const span = Math.max(size.x, size.y, size.z, 1e-3);
+
+  // Fixed points: small red spheres, sized to the net.
+  const sphere = new THREE.SphereGeometry(span * 0.012, 12, 8);
+  const red = new THREE.MeshBasicMaterial({ color: 0xd62728 });
+  for (const i of net.fixed || []) {
+    const m = new THREE.Mesh(sphere, red);
+    m.position.set(...toVec(net.nodes_m[i]));
+    scene.add(m);
+  }
+  // The ground (x3 = 0) as a faint grid under the net.
+  const grid = new THREE.GridHelper(span * 1.4, 14, 0xc8ced8, 0xe3e7ee);
+  grid.position.set(centre.x, 0, centre.z);
+  scene.add(grid);
+
+  const camera = new THREE.PerspectiveCamera(40, 1, span * 0.01, span * 50);
+  camera.position.set(centre.x - span * 0.35, centre.y + span * 0.45, centre.z + span * 1.25);
+  const controls = new OrbitControls(camera, canvas);
+  controls.target.copy(centre);
+  controls.listenToKeyEvents(canvas);
+  controls.keyRotateSpeed = 2;
+  controls.update();
+  controls.saveState();
+
+  const render = () => renderer.render(scene, camera);
+  const resize = () => {
+    const w = Math.max(200, canvas.parentElement.clientWidth);
+    const h = Math.round(Math.min(480, Math.max(240, w * 0.6)));
+    renderer.setSize(w, h);
+    camera.aspect = w / h;
+    camera.updateProjectionMatrix();
+    render();
+  };
+  controls.addEventListener('change', render);
+  const ro = new ResizeObserver(resize);
+  ro.observe(canvas.parentElement);
+  view = { renderer, scene, camera, controls, ro };
+  resize();
+  colourBar(bar, tlo / 1000, thi / 1000, 'kN', 'Wire tension');
+}
+
+/** Put the camera back where drawNet left it. */
+export function resetView() {
+  if (view) view.controls.reset();
+}
