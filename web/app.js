@@ -149,7 +149,9 @@ function poll(id, preset) {
     if (id !== state.job) return;
     const j = r.body || {};
     $('progress').value = Number(j.progress) || 0;
-    $('eta').textContent = `${Math.round(100 * (Number(j.progress) || 0))} % ${j.status === 'queued' ? '(queued)' : ''} ${eta(j.eta_s)}`;
+    const left = eta(j.eta_s);
+    $('eta').textContent = `${Math.round(100 * (Number(j.progress) || 0))} %${left ? ` · ${left}` : ''}`;
+    $('run-message').textContent = `Job ${id} ${j.status}${j.message ? `: ${j.message}` : ''}.`;
     if (j.status === 'done') {
       runUi(false);
       $('run-message').textContent = `Job ${id} done.`;
@@ -275,7 +277,7 @@ function render(r, id, preset) {
     $('front-bar').textContent = '';
   }
   section($('heat-bar'), drawHeatSelected);
-  section($('tables'), () => $('tables').replaceChildren(tables.reactions(r), tables.poles(r), tables.wires(r)));
+  section($('tables'), () => $('tables').replaceChildren(tables.reactions(r), tables.poles(r), tables.wires(r, 'tension_n'), tables.wires(r, 'utilisation')));
   section($('plot-force'), () => drawHistory($('plot-force'), $('plot-defl'), r.history));
   section($('classic'), () => $('classic').replaceChildren(tables.classic(r)));
   section($('numerics'), () => $('numerics').replaceChildren(tables.numerics(r, preset)));

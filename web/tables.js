@@ -48,9 +48,11 @@ export function poles(r) {
   return table('Poles: snow force and its line of action (height above ground)', ['pole', 'x2 [m]', 'force [kN]', 'line of action [m]'], rows, { id: 'poles-table' });
 }
 
-export function wires(r) {
+/** The five most loaded wires by key ("tension_n" or "utilisation"); over 1 is marked. */
+export function wires(r, key) {
   const n = r.net || {};
-  const order = (n.tension_n || []).map((t, i) => i).sort((a, b) => n.tension_n[b] - n.tension_n[a]).slice(0, 5);
+  const v = n[key] || [];
+  const order = v.map((t, i) => i).sort((a, b) => v[b] - v[a]).slice(0, 5);
   const rows = order.map((i) => {
     const u = n.utilisation[i];
     const over = u > 1;
@@ -60,7 +62,8 @@ export function wires(r) {
       num(kN(n.tension_n[i]), n.tension_n[i]),
       el('td', { class: 'num', 'data-value': u }, fmt(u), over ? el('span', { class: 'badge', text: ' over capacity' }) : null));
   });
-  return table('The five most loaded wires', ['wire', 'kind', 'nodes', 'tension [kN]', 'utilisation'], rows, { id: 'wires-table' });
+  const what = key === 'utilisation' ? 'utilisations' : 'tensions';
+  return table(`The five largest wire ${what}`, ['wire', 'kind', 'nodes', 'tension [kN]', 'utilisation'], rows, { id: `wires-${key}` });
 }
 
 export function classic(r) {

@@ -1,0 +1,175 @@
+// page.test.mjs — the web page against the real daemon: an example submitted and drawn,
+// its tables equal to the API's result, the cache and recent jobs, and validation errors
+// shown at their fields.
+
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { after, before, test } from 'node:test';
+import { ARTIFACTS, canvasInk, launchBrowser, newPage, startDaemon } from './harness.mjs';
+
+let daemon;
+let browser;
+let exampleIndex = -1;
+let solved = null; // { id, design } of the job solved in the first test
+
+before(async () => {
+  daemon = await startDaemon();
+  browser = await launchBrowser();
+  const r = await fetch(`${daemon.base}/api/v1/examples`);
+  assert.equal(r.status, 200, 'GET /api/v1/examples');
+  const body = await r.json();
+  const list = Array.isArray(body) ? body : body.examples;
+  exampleIndex = list.findIndex((x) => x.design && x.design.structure && x.design.structure.net);
+  assert.ok(exampleIndex >= 0, 'an example with a net');
+});
+
+after(async () => {
+  if (browser) await browser.close();
+  if (daemon) await daemon.stop();
+});
+
+async function openWithExample(page) {
+  await page.goto(`${daemon.base}/`);
+  await page.waitForSelector('body[data-ready]');
+  await page.selectOption('#example', String(exampleIndex));
+  await page.click('#load-example');
+}
+
+test('an example is submitted, solved and drawn; the tables equal the API result', async () => {
+  const page = await newPage(browser);
+  await openWithExample(page);
+  // The form drives the JSON: the draft preset keeps the solve short.
+  await page.selectOption('#f-accuracy', 'draft');
+  const design = JSON.parse(await page.inputValue('#json'));
+  assert.equal(design.simulation.accuracy, 'draft');
+  await page.waitForSelector('#validity.ok', { timeout: 10000 });
+
+  await page.click('#submit');
+  await page.waitForSelector('#result-body:not([hidden])', { timeout: 90000 });
+  const hash = await page.evaluate(() => location.hash);
+  const id = decodeURIComponent(hash.replace(/^#job=/, ''));
+  assert.ok(id, 'the job id is in the address');
+  solved = { id, design };
+
+  const res = await fetch(`${daemon.base}/api/v1/jobs/${id}/result`);
+  assert.equal(res.status, 200);
+  const result = await res.json();
+  assert.equal(result.schema, 'avanet.result/1');
+  assert.match(await page.textContent('#result-status'), new RegExp(`status ${result.status}`));
+
+  // The 3-D view, the front view and each heat map drew something.
+  const net3d = await canvasInk(page, '#net3d');
+  assert.ok(net3d.ink > 1000 && net3d.colours >= 3, `3-D view drew ${JSON.stringify(net3d)}`);
+  const front = await canvasInk(page, '#front');
+  assert.ok(front.ink > 500, `front view drew ${JSON.stringify(front)}`);
+  for (const field of ['displacement_m', 'velocity_m_s', 'bond_fraction']) {
+    await page.selectOption('#heat-field', field);
+    const heat = await canvasInk(page, '#heat');
+    assert.ok(heat.ink > 0.5 * heat.pixels, `heat map ${field} covers ${heat.ink} of ${heat.pixels} pixels`);
+    assert.match(await page.textContent('#heat-bar'), /\[(m|m\/s|–)\]/);
+  }
+  assert.match(await page.textContent('#net3d-bar'), /Wire tension \[kN\]/);
+
+  // The reaction table is the API's fixed_points, row by row, exact values and kN text.
+  const rows = await page.$$eval('#reactions tbody tr', (trs) => trs.map((tr) => [...tr.cells].map((td) => ({ text: td.textContent, value: td.dataset.value }))));
+  assert.equal(rows.length, result.fixed_points.length);
+  result.fixed_points.forEach((p, i) => {
+    const r = rows[i];
+    assert.equal(Number(r[0].value), p.node);
+    p.position_m.forEach((x, k) => assert.equal(Number(r[1 + k].value), x));
+    p.force_n.forEach((f, k) => {
+      assert.equal(Number(r[4 + k].value), f);
+      assert.equal(r[4 + k].text, (f / 1000).toFixed(2));
+    });
+  });
+  // Pole forces, and the five most loaded wires with over-capacity rows marked.
+  const poles = await page.$$eval('#poles-table tbody tr', (trs) => trs.map((tr) => Number(tr.cells[2].dataset.value)));
+  assert.deepEqual(poles, result.poles.map((p) => p.force_n));
+  for (const key of ['tension_n', 'utilisation']) {
+    const top = [...result.net[key]].sort((a, b) => b - a).slice(0, 5);
+    const wires = await page.$$eval(`#wires-${key} tbody tr`, (trs) => trs.map((tr) => ({ t: Number(tr.cells[3].dataset.value), u: Number(tr.cells[4].dataset.value), over: tr.classList.contains('over') })));
+    assert.deepEqual(wires.map((w) => (key === 'utilisation' ? w.u : w.t)), top);
+    for (const w of wires) assert.equal(w.over, w.u > 1, 'rows over capacity are marked');
+  }
+
+  // Histories, classic comparison and numerics are there.
+  assert.equal(await page.locator('#plot-force .uplot').count(), 1);
+  assert.equal(await page.locator('#plot-defl .uplot').count(), 1);
+  assert.match(await page.textContent('#classic'), /S′N/);
+  assert.match(await page.textContent('#numerics'), /draft/);
+
+  // The downloads answer.
+  for (const [sel, fmt] of [['#dl-json', null], ['#dl-csv', 'csv'], ['#dl-vtk', 'vtk']]) {
+    const href = await page.getAttribute(sel, 'href');
+    assert.equal(href, `/api/v1/jobs/${encodeURIComponent(id)}/result${fmt ? `?format=${fmt}` : ''}`);
+    const r = await fetch(daemon.base + href);
+    assert.equal(r.status, 200, `${href}`);
+    const text = await r.text();
+    assert.ok(text.length > 0);
+    if (fmt === 'vtk') assert.match(text, /^# vtk DataFile/);
+  }
+
+  await page.screenshot({ path: path.join(ARTIFACTS, 'page-1024x768.png'), fullPage: true });
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.waitForTimeout(300);
+  await page.screenshot({ path: path.join(ARTIFACTS, 'page-phone.png'), fullPage: true });
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
+
+test('the same design again comes from the cache at once; recent jobs reopen', async () => {
+  assert.ok(solved, 'needs the job of the first test');
+  const page = await newPage(browser);
+  await page.goto(`${daemon.base}/`);
+  await page.waitForSelector('body[data-ready]');
+  await page.fill('#json', JSON.stringify(solved.design));
+  await page.waitForSelector('#validity.ok', { timeout: 10000 });
+  await page.click('#submit');
+  await page.waitForFunction(() => /cached/.test(document.getElementById('run-message').textContent), null, { timeout: 5000 });
+  await page.waitForSelector('#result-body:not([hidden])', { timeout: 5000 });
+
+  await page.goto(`${daemon.base}/`);
+  await page.waitForSelector('body[data-ready]');
+  assert.equal(await page.locator('#result-body').isHidden(), true);
+  const entry = page.locator('#recent button', { hasText: `Job ${solved.id}` }).first();
+  await entry.waitFor({ timeout: 5000 });
+  await entry.focus();
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('#result-body:not([hidden])', { timeout: 10000 });
+  assert.match(await page.textContent('#result-status'), new RegExp(`Job ${solved.id}:`));
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
+
+test('a bad field shows its error next to the field; the JSON editor drives the form', async () => {
+  // The validator's 422 answers are expected here; Chromium logs each as a failed load.
+  const page = await newPage(browser, undefined, (text, url) => /\/api\/v1\/validate$/.test(url) && /422/.test(text));
+  await openWithExample(page);
+  await page.waitForSelector('#validity.ok', { timeout: 10000 });
+
+  await page.fill('#f-angle', '95');
+  const angleErr = page.locator('#f-angle + .field-error');
+  await page.waitForFunction(() => document.querySelector('#f-angle + .field-error').textContent.length > 0, null, { timeout: 10000 });
+  assert.equal(await angleErr.getAttribute('data-path'), '/slope/angle_deg');
+  assert.equal(await page.getAttribute('#f-angle', 'aria-invalid'), 'true');
+  assert.equal(JSON.parse(await page.inputValue('#json')).slope.angle_deg, 95);
+
+  const density = '[data-pointer="/snowpack/layers/0/density_kg_m3"]';
+  await page.fill(density, '-5');
+  await page.waitForFunction((sel) => document.querySelector(`${sel} + .field-error`).textContent.length > 0, density, { timeout: 10000 });
+  assert.equal(await page.getAttribute(`${density} + .field-error`, 'data-path'), '/snowpack/layers/0/density_kg_m3');
+  await page.screenshot({ path: path.join(ARTIFACTS, 'page-errors.png') });
+
+  // Mend both through the JSON editor: the form follows and the errors go.
+  const d = JSON.parse(await page.inputValue('#json'));
+  d.slope.angle_deg = 33;
+  d.snowpack.layers[0].density_kg_m3 = 280;
+  await page.fill('#json', JSON.stringify(d, null, 2));
+  await page.waitForSelector('#validity.ok', { timeout: 10000 });
+  assert.equal(await page.inputValue('#f-angle'), '33');
+  assert.equal(await page.inputValue(density), '280');
+  assert.equal(await angleErr.textContent(), '');
+  assert.equal(await page.getAttribute('#f-angle', 'aria-invalid'), null);
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
