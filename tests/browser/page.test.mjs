@@ -9,7 +9,8 @@ import { ARTIFACTS, canvasInk, launchBrowser, newPage, startDaemon } from './har
 
 let daemon;
 let browser;
-let exampleIndex = -1;
+let exampleIndex = -1; // the quickest example with a net
+let slowIndex = -1; // the longest one, to cancel
 let solved = null; // { id, design } of the job solved in the first test
 
 before(async () => {
@@ -19,8 +20,11 @@ before(async () => {
   assert.equal(r.status, 200, 'GET /api/v1/examples');
   const body = await r.json();
   const list = Array.isArray(body) ? body : body.examples;
-  exampleIndex = list.findIndex((x) => x.design && x.design.structure && x.design.structure.net);
-  assert.ok(exampleIndex >= 0, 'an example with a net');
+  const withNet = list.map((x, i) => ({ i, d: x.design })).filter((x) => x.d && x.d.structure && x.d.structure.net)
+    .sort((a, b) => a.d.simulation.duration_s - b.d.simulation.duration_s);
+  assert.ok(withNet.length >= 2, 'at least two examples with a net');
+  exampleIndex = withNet[0].i;
+  slowIndex = withNet[withNet.length - 1].i;
 });
 
 after(async () => {
@@ -28,10 +32,10 @@ after(async () => {
   if (daemon) await daemon.stop();
 });
 
-async function openWithExample(page) {
+async function openWithExample(page, index = exampleIndex) {
   await page.goto(`${daemon.base}/`);
   await page.waitForSelector('body[data-ready]');
-  await page.selectOption('#example', String(exampleIndex));
+  await page.selectOption('#example', String(index));
   await page.click('#load-example');
 }
 
@@ -170,6 +174,24 @@ test('a bad field shows its error next to the field; the JSON editor drives the 
   assert.equal(await page.inputValue(density), '280');
   assert.equal(await angleErr.textContent(), '');
   assert.equal(await page.getAttribute('#f-angle', 'aria-invalid'), null);
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
+
+test('a running job shows its progress and can be cancelled', async () => {
+  const page = await newPage(browser);
+  await openWithExample(page, slowIndex);
+  await page.selectOption('#f-accuracy', 'draft');
+  await page.waitForSelector('#validity.ok', { timeout: 10000 });
+  await page.click('#submit');
+  await page.waitForSelector('#run:not([hidden])', { timeout: 5000 });
+  await page.waitForFunction(() => / left$/.test(document.getElementById('eta').textContent), null, { timeout: 20000 });
+  assert.equal(await page.isEnabled('#cancel'), true);
+  assert.equal(await page.isEnabled('#submit'), false);
+  await page.click('#cancel');
+  await page.waitForFunction(() => /cancelled/.test(document.getElementById('run-message').textContent), null, { timeout: 60000 });
+  assert.equal(await page.locator('#run').isHidden(), true);
+  assert.equal(await page.isEnabled('#submit'), true);
   assert.deepEqual(page.problems, []);
   await page.close();
 });
