@@ -268,13 +268,11 @@ function render(r, id, preset) {
   $('dl-vtk').href = api.downloadUrl(id, 'vtk');
   $('dl-vtk').setAttribute('download', `avanet-job-${id}.vtk`);
   const hasNet = r.net && Array.isArray(r.net.nodes_m) && r.net.nodes_m.length;
-  for (const x of ['net3d', 'front']) $(x).parentElement.hidden = !hasNet;
+  $('net-views').hidden = !hasNet;
+  $('no-net').hidden = !!hasNet;
   if (hasNet) {
     section($('net3d-bar'), () => drawNet($('net3d'), $('net3d-bar'), r.net));
     section($('front-bar'), () => drawFront($('front'), $('front-bar'), r.net));
-  } else {
-    $('net3d-bar').textContent = 'This design has no net.';
-    $('front-bar').textContent = '';
   }
   section($('heat-bar'), drawHeatSelected);
   section($('tables'), () => $('tables').replaceChildren(tables.reactions(r), tables.poles(r), tables.wires(r, 'tension_n'), tables.wires(r, 'utilisation')));

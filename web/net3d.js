@@ -40,6 +40,7 @@ function dispose() {
   });
   view.renderer.dispose();
   view.ro.disconnect();
+  view.canvas.removeEventListener('keydown', view.onKey);
   view = null;
 }
 
@@ -100,9 +101,18 @@ export function drawNet(canvas, bar, net) {
     render();
   };
   controls.addEventListener('change', render);
+  // OrbitControls has no keyboard zoom: + and - dolly towards and away from the target.
+  const onKey = (ev) => {
+    const f = ev.key === '+' || ev.key === '=' ? 0.85 : ev.key === '-' || ev.key === '_' ? 1 / 0.85 : 0;
+    if (!f) return;
+    ev.preventDefault();
+    camera.position.sub(controls.target).multiplyScalar(f).add(controls.target);
+    controls.update();
+  };
+  canvas.addEventListener('keydown', onKey);
   const ro = new ResizeObserver(resize);
   ro.observe(canvas.parentElement);
-  view = { renderer, scene, camera, controls, ro };
+  view = { renderer, scene, camera, controls, ro, canvas, onKey };
   resize();
   colourBar(bar, tlo / 1000, thi / 1000, 'kN', 'Wire tension');
 }

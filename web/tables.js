@@ -4,6 +4,7 @@
 import { el, fmt, kN } from './util.js';
 
 function table(caption, head, rows, attrs = {}) {
+  if (!rows.length) rows = [el('tr', { class: 'empty' }, el('td', { colspan: head.length, class: 'note', text: 'none' }))];
   return el('div', { class: 'scroll' }, el('table', attrs,
     el('caption', { text: caption }),
     el('thead', {}, el('tr', {}, head.map((h) => el('th', { scope: 'col', text: h })))),

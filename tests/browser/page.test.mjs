@@ -73,9 +73,20 @@ test('an example is submitted, solved and drawn; the tables equal the API result
     assert.match(await page.textContent('#heat-bar'), /\[(m|m\/s|–)\]/);
   }
   assert.match(await page.textContent('#net3d-bar'), /Wire tension \[kN\]/);
+  await page.selectOption('#heat-field', 'displacement_m');
+
+  // The 3-D view turns and zooms from the keyboard.
+  const before3d = await page.$eval('#net3d', (c) => c.toDataURL());
+  await page.focus('#net3d');
+  await page.keyboard.press('Shift+ArrowLeft');
+  await page.keyboard.press('+');
+  const after3d = await page.$eval('#net3d', (c) => c.toDataURL());
+  assert.notEqual(after3d, before3d, 'the keyboard moved the 3-D view');
+  await page.click('#reset-view');
+  assert.equal(await page.$eval('#net3d', (c) => c.toDataURL()), before3d, 'reset view restores the first view');
 
   // The reaction table is the API's fixed_points, row by row, exact values and kN text.
-  const rows = await page.$$eval('#reactions tbody tr', (trs) => trs.map((tr) => [...tr.cells].map((td) => ({ text: td.textContent, value: td.dataset.value }))));
+  const rows = await page.$$eval('#reactions tbody tr:not(.empty)', (trs) => trs.map((tr) => [...tr.cells].map((td) => ({ text: td.textContent, value: td.dataset.value }))));
   assert.equal(rows.length, result.fixed_points.length);
   result.fixed_points.forEach((p, i) => {
     const r = rows[i];
@@ -87,11 +98,11 @@ test('an example is submitted, solved and drawn; the tables equal the API result
     });
   });
   // Pole forces, and the five most loaded wires with over-capacity rows marked.
-  const poles = await page.$$eval('#poles-table tbody tr', (trs) => trs.map((tr) => Number(tr.cells[2].dataset.value)));
+  const poles = await page.$$eval('#poles-table tbody tr:not(.empty)', (trs) => trs.map((tr) => Number(tr.cells[2].dataset.value)));
   assert.deepEqual(poles, result.poles.map((p) => p.force_n));
   for (const key of ['tension_n', 'utilisation']) {
     const top = [...result.net[key]].sort((a, b) => b - a).slice(0, 5);
-    const wires = await page.$$eval(`#wires-${key} tbody tr`, (trs) => trs.map((tr) => ({ t: Number(tr.cells[3].dataset.value), u: Number(tr.cells[4].dataset.value), over: tr.classList.contains('over') })));
+    const wires = await page.$$eval(`#wires-${key} tbody tr:not(.empty)`, (trs) => trs.map((tr) => ({ t: Number(tr.cells[3].dataset.value), u: Number(tr.cells[4].dataset.value), over: tr.classList.contains('over') })));
     assert.deepEqual(wires.map((w) => (key === 'utilisation' ? w.u : w.t)), top);
     for (const w of wires) assert.equal(w.over, w.u > 1, 'rows over capacity are marked');
   }
