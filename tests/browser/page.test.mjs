@@ -3,6 +3,7 @@
 // shown at their fields.
 
 import assert from 'node:assert/strict';
+import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
 import { ARTIFACTS, canvasInk, launchBrowser, newPage, startDaemon } from './harness.mjs';
@@ -11,7 +12,15 @@ let daemon;
 let browser;
 let exampleIndex = -1; // the quickest example with a net
 let slowIndex = -1; // the longest one, to cancel
-let solved = null; // { id, design } of the job solved in the first test
+let solved = null; // { id, design, result } of the job solved in the first test
+const FIXTURE = JSON.parse(fs.readFileSync(path.join(import.meta.dirname, 'fixtures/result.json'), 'utf8'));
+
+/** The key paths of a JSON value's objects (arrays by their first element). */
+function shape(v, at = '') {
+  if (Array.isArray(v)) return v.length && typeof v[0] === 'object' && v[0] !== null ? shape(v[0], `${at}[]`) : [];
+  if (v === null || typeof v !== 'object') return [];
+  return Object.keys(v).sort().flatMap((k) => [`${at}/${k}`, ...shape(v[k], `${at}/${k}`)]);
+}
 
 before(async () => {
   daemon = await startDaemon();
@@ -59,6 +68,7 @@ test('an example is submitted, solved and drawn; the tables equal the API result
   assert.equal(res.status, 200);
   const result = await res.json();
   assert.equal(result.schema, 'avanet.result/1');
+  solved.result = result;
   assert.match(await page.textContent('#result-status'), new RegExp(`status ${result.status}`));
 
   // The 3-D view, the front view and each heat map drew something.
@@ -203,6 +213,31 @@ test('a running job shows its progress and can be cancelled', async () => {
   await page.waitForFunction(() => /cancelled/.test(document.getElementById('run-message').textContent), null, { timeout: 60000 });
   assert.equal(await page.locator('#run').isHidden(), true);
   assert.equal(await page.isEnabled('#submit'), true);
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
+
+test('wires over capacity are highlighted (hand-made result of the same shape as the API)', async () => {
+  assert.ok(solved && solved.result, 'needs the result of the first test');
+  // The fixture must keep to the contract: the same keys as the daemon's result.
+  assert.deepEqual(shape(FIXTURE), shape(solved.result));
+  assert.ok(FIXTURE.net.utilisation.some((u) => u > 1));
+  const page = await newPage(browser);
+  // The page comes from the daemon; only job 'fixture' is answered from the file.
+  await page.route('**/api/v1/jobs/fixture', (r) => r.fulfill({ json: { job: 'fixture', status: 'done', progress: 1, eta_s: 0, message: '' } }));
+  await page.route('**/api/v1/jobs/fixture/result', (r) => r.fulfill({ json: FIXTURE }));
+  await page.goto(`${daemon.base}/#job=fixture`);
+  await page.waitForSelector('#result-body:not([hidden])', { timeout: 10000 });
+  const rows = await page.$$eval('#wires-utilisation tbody tr', (trs) => trs.map((tr) => ({ u: Number(tr.cells[4].dataset.value), over: tr.classList.contains('over'), text: tr.cells[4].textContent })));
+  assert.deepEqual(rows.map((r) => r.u), [...FIXTURE.net.utilisation].sort((a, b) => b - a).slice(0, 5));
+  for (const r of rows) {
+    assert.equal(r.over, r.u > 1);
+    assert.equal(/over capacity/.test(r.text), r.u > 1);
+  }
+  assert.ok(rows.some((r) => r.over));
+  assert.equal(await page.textContent('.card.over dt'), 'Largest utilisation');
+  const ink = await canvasInk(page, '#net3d');
+  assert.ok(ink.ink > 1000 && ink.colours >= 3, `3-D view drew ${JSON.stringify(ink)}`);
   assert.deepEqual(page.problems, []);
   await page.close();
 });
