@@ -119,6 +119,7 @@ typedef struct av_model {
     double fx_time[AV_FX_COUNT];
     /* per-step settings */
     double dt;
+    long steps_done;    /* accepted steps */
     double force_scale; /* the largest cell weight, N */
 } av_model;
 

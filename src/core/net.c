@@ -57,8 +57,13 @@ void av_net_stiffness(const av_net *net, const double (*x)[3], double (*k)[3]) {
     for (int w = 0; w < net->n_wires; w++) {
         double d[3], l;
         double t = wire_tension(net, w, x, d, &l);
-        double s = net->es_n[w] / net->l0_m[w] + (t > 0.0 ? t / l : 0.0);
+        /* Gershgorin row of the wire's block a n n^T + b (I - n n^T) in direction c:
+         * (a - b) |n_c| sum_d |n_d| + b. A net lying across the slope is soft along k1,
+         * where the snow pushes it: a per-direction bound lets it move there quickly. */
+        double a = net->es_n[w] / net->l0_m[w], b = t > 0.0 ? t / l : 0.0;
+        double n[3] = {fabs(d[0]) / l, fabs(d[1]) / l, fabs(d[2]) / l}, sum = n[0] + n[1] + n[2];
         for (int c = 0; c < 3; c++) {
+            double s = fmax(a - b, 0.0) * n[c] * sum + b;
             k[net->wire[w][0]][c] += s;
             k[net->wire[w][1]][c] += s;
         }

@@ -15,7 +15,7 @@
 #include "model.h"
 
 #define AV_MAX_ROUNDS 200
-#define AV_BALANCE_TOL 1e-8
+#define AV_BALANCE_TOL 1e-7
 
 int av_work_init(av_work *w, const av_model *m) {
     memset(w, 0, sizeof *w);
@@ -127,7 +127,9 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
 
 int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, char *msg,
                         size_t msg_len) {
-    double ratio = m->dt > 0.0 ? dt / m->dt : 1.0;
+    /* the first step holds the instantaneous (elastic) response as well as creep, so its
+     * increment is no guess for the second; from then on creep is nearly steady */
+    double ratio = m->steps_done >= 2 && m->dt > 0.0 ? dt / m->dt : 0.0;
     memset(st, 0, sizeof *st);
     m->dt = dt;
     av_contact_refresh(m);
@@ -151,6 +153,7 @@ int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, c
         for (int c = 0; c < m->n_cells; c++)
             m->reaction[c] = w->cell_f[c];
         av_model_commit(m);
+        m->steps_done++;
         return AV_OK;
     }
     snprintf(msg, msg_len, "contacts and bond failures still changing after %d equilibria",
