@@ -105,8 +105,10 @@ async function loadRecent() {
   $('recent').replaceChildren(...list.map((j) => {
     const id = j.job ?? j.id;
     const name = j.name || (j.design && j.design.name) || '';
+    const when = Number.isFinite(j.created_s) ? new Date(j.created_s * 1000).toLocaleString() : '';
     return el('li', {}, el('button', { type: 'button', class: 'linkish', onclick: () => openJob(id) },
-      `Job ${id}`, name ? ` — ${name}` : '', ` (${j.status})`));
+      `Job ${id}`, name ? ` — ${name}` : '', ` (${j.status}${j.cached ? ', cached' : ''})`),
+    when ? el('span', { class: 'note', text: ` ${when}` }) : null);
   }));
   if (!list.length) $('recent').replaceChildren(el('li', { class: 'note', text: 'No jobs yet.' }));
 }
