@@ -114,6 +114,29 @@ async function loadRecent() {
 }
 $('refresh-jobs').addEventListener('click', loadRecent);
 
+// The API does not give a job's design back, so the preset of each job submitted from this
+// browser is remembered locally for the numerics table of a reopened job, with the design's
+// key so that a job number reused by a fresh database never borrows a stale preset.
+function rememberPreset(id, key, preset) {
+  try {
+    const m = JSON.parse(localStorage.getItem('avanet.presets') || '{}');
+    m[id] = { key, preset };
+    const keys = Object.keys(m);
+    for (const k of keys.slice(0, Math.max(0, keys.length - 200))) delete m[k];
+    localStorage.setItem('avanet.presets', JSON.stringify(m));
+  } catch {
+    // storage disabled: the table shows no preset
+  }
+}
+function presetOf(id, key) {
+  try {
+    const p = JSON.parse(localStorage.getItem('avanet.presets') || '{}')[id];
+    return p && p.key === key ? p.preset : undefined;
+  } catch {
+    return undefined;
+  }
+}
+
 // ---- running a job -----------------------------------------------------------------------
 
 function runUi(running) {
@@ -134,7 +157,7 @@ async function openResult(id, preset) {
     $('run-message').textContent = `Job ${id}: ${api.errorsOf(r.body).map((e) => e.message).join('; ')}`;
     return;
   }
-  render(r.body, id, preset);
+  render(r.body, id, preset || presetOf(id, r.body.design_sha256));
 }
 
 function poll(id, preset) {
@@ -177,7 +200,7 @@ async function submit() {
     editor.focus();
     return;
   }
-  const preset = state.design.simulation && state.design.simulation.accuracy;
+  const preset = (state.design.simulation && state.design.simulation.accuracy) || 'standard';
   $('run-message').textContent = 'Submitting…';
   runUi(true);
   $('progress').value = 0;
@@ -191,10 +214,11 @@ async function submit() {
     return;
   }
   const b = r.body || {};
+  if (b.job !== undefined && b.key) rememberPreset(b.job, b.key, preset);
   if (r.status === 200 && b.cached) {
     runUi(false);
     state.job = b.job;
-    $('run-message').textContent = `Same design solved before (job ${b.job}): cached result.`;
+    $('run-message').textContent = `Job ${b.job}: this design was solved before; cached result.`;
     if (b.result) render(b.result, b.job, preset);
     else await openResult(b.job, preset);
     loadRecent();
@@ -226,13 +250,12 @@ async function openJob(id) {
     $('run-message').textContent = `Job ${id}: ${api.errorsOf(j).map((e) => e.message).join('; ')}`;
     return;
   }
-  const preset = j.design && j.design.simulation ? j.design.simulation.accuracy : undefined;
   if (j.status === 'done') {
     $('run-message').textContent = `Job ${id} reopened.`;
-    await openResult(id, preset);
+    await openResult(id);
   } else if (j.status === 'queued' || j.status === 'running') {
     runUi(true);
-    poll(id, preset);
+    poll(id);
   } else {
     $('run-message').textContent = `Job ${id} ${j.status}${j.message ? `: ${j.message}` : ''}.`;
   }

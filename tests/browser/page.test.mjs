@@ -152,16 +152,22 @@ test('the same design again comes from the cache at once; recent jobs reopen', a
   await page.click('#submit');
   await page.waitForFunction(() => /cached/.test(document.getElementById('run-message').textContent), null, { timeout: 5000 });
   await page.waitForSelector('#result-body:not([hidden])', { timeout: 5000 });
+  const cachedId = decodeURIComponent((await page.evaluate(() => location.hash)).replace(/^#job=/, ''));
+  assert.ok(cachedId);
 
   await page.goto(`${daemon.base}/`);
   await page.waitForSelector('body[data-ready]');
   assert.equal(await page.locator('#result-body').isHidden(), true);
-  const entry = page.locator('#recent button', { hasText: `Job ${solved.id}` }).first();
-  await entry.waitFor({ timeout: 5000 });
-  await entry.focus();
-  await page.keyboard.press('Enter');
-  await page.waitForSelector('#result-body:not([hidden])', { timeout: 10000 });
-  assert.match(await page.textContent('#result-status'), new RegExp(`Job ${solved.id}:`));
+  for (const id of [solved.id, cachedId]) {
+    const entry = page.locator('#recent button', { hasText: new RegExp(`^Job ${id} `) }).first();
+    await entry.waitFor({ timeout: 5000 });
+    await entry.focus();
+    await page.keyboard.press('Enter');
+    await page.waitForFunction((want) => document.getElementById('result-status').textContent.startsWith(want), `Job ${id}:`, { timeout: 10000 });
+    assert.equal(await page.locator('#result-body').isVisible(), true);
+  }
+  // This browser submitted the cached job, so it knows that job's preset.
+  assert.match(await page.textContent('#numerics'), /accuracy preset\s*draft/);
   assert.deepEqual(page.problems, []);
   await page.close();
 });
