@@ -2,7 +2,7 @@
 // the deflection of its ends from the initial shape.
 
 import { frame } from './canvas2d.js';
-import { colour, colourBar, css, fitCanvas, range } from './util.js';
+import { colour, colourBar, css, fitCanvas, range, uniform } from './util.js';
 
 function deflection(net) {
   const init = net.initial_nodes_m || net.nodes_m;
@@ -13,6 +13,7 @@ function deflection(net) {
 export function drawFront(canvas, bar, net) {
   const d = deflection(net);
   const [dlo, dhi] = range(d);
+  const same = uniform(d);
   const [x2lo, x2hi] = range(net.nodes_m.map((p) => p[1]));
   const [x3lo, x3hi] = range(net.nodes_m.map((p) => p[2]).concat([0]));
   const w = Math.max(200, canvas.parentElement.clientWidth);
@@ -27,7 +28,7 @@ export function drawFront(canvas, bar, net) {
   net.wires.forEach(([a, b]) => {
     const pa = net.nodes_m[a];
     const pb = net.nodes_m[b];
-    g.ctx.strokeStyle = css(colour(((d[a] + d[b]) / 2 - dlo) / (dhi - dlo)));
+    g.ctx.strokeStyle = css(colour(same ? 0.5 : ((d[a] + d[b]) / 2 - dlo) / (dhi - dlo)));
     g.ctx.beginPath();
     g.ctx.moveTo(m.X(pa[1]), m.Y(pa[2]));
     g.ctx.lineTo(m.X(pb[1]), m.Y(pb[2]));
@@ -40,5 +41,5 @@ export function drawFront(canvas, bar, net) {
     g.ctx.arc(m.X(p[1]), m.Y(p[2]), 4, 0, 2 * Math.PI);
     g.ctx.fill();
   }
-  colourBar(bar, dlo, dhi, 'm', 'Deflection');
+  colourBar(bar, dlo, dhi, 'm', 'Deflection', same);
 }

@@ -2,7 +2,7 @@
 // (indexed [i2][i3], ground first) over x2 (across) and x3 (normal to the slope).
 
 import { frame } from './canvas2d.js';
-import { colour, colourBar, css, fitCanvas, range } from './util.js';
+import { colour, colourBar, css, fitCanvas, range, uniform } from './util.js';
 
 /** The selectable fields: key in result.snow, label, unit. */
 export const FIELDS = [
@@ -26,13 +26,15 @@ export function drawHeat(canvas, bar, snow, key) {
   const grid = snow[key] || [];
   const e2 = edges(snow.x2_m);
   const e3 = edges(snow.x3_m);
-  const [lo, hi] = range(grid.flat());
+  const values = grid.flat();
+  const [lo, hi] = range(values);
+  const same = uniform(values);
   const { ctx, w, h } = fitCanvas(canvas, 220);
   // x3 is exaggerated: the pack is far thinner than it is wide.
   const m = frame(ctx, w, h, [e2[0], e2[e2.length - 1]], [e3[0], e3[e3.length - 1]], 'x2 [m] (across the slope)', 'x3 [m]');
   for (let i = 0; i < grid.length; i++) {
     for (let j = 0; j < grid[i].length; j++) {
-      ctx.fillStyle = css(colour((grid[i][j] - lo) / (hi - lo)));
+      ctx.fillStyle = css(colour(same ? 0.5 : (grid[i][j] - lo) / (hi - lo)));
       const x = m.X(e2[i]);
       const y = m.Y(e3[j + 1]);
       ctx.fillRect(Math.floor(x), Math.floor(y), Math.ceil(m.X(e2[i + 1]) - x) + 1, Math.ceil(m.Y(e3[j]) - y) + 1);
@@ -40,5 +42,5 @@ export function drawHeat(canvas, bar, snow, key) {
   }
   ctx.strokeStyle = '#5b6473';
   ctx.strokeRect(m.left, m.top, m.right - m.left, m.bottom - m.top);
-  colourBar(bar, lo, hi, unit, label);
+  colourBar(bar, lo, hi, unit, label, same);
 }

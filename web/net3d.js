@@ -5,7 +5,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { colour, colourBar, range } from './util.js';
+import { colour, colourBar, range, uniform } from './util.js';
 
 let view = null;
 
@@ -53,9 +53,10 @@ export function drawNet(canvas, bar, net) {
   const scene = new THREE.Scene();
 
   const [tlo, thi] = range(net.tension_n);
+  const same = uniform(net.tension_n);
   const cols = new Float32Array(net.wires.length * 6);
   net.wires.forEach((_, k) => {
-    const c = colour((net.tension_n[k] - tlo) / (thi - tlo)).map((x) => x / 255);
+    const c = colour(same ? 0.5 : (net.tension_n[k] - tlo) / (thi - tlo)).map((x) => x / 255);
     cols.set(c, 6 * k);
     cols.set(c, 6 * k + 3);
   });
@@ -114,7 +115,7 @@ export function drawNet(canvas, bar, net) {
   ro.observe(canvas.parentElement);
   view = { renderer, scene, camera, controls, ro, canvas, onKey };
   resize();
-  colourBar(bar, tlo / 1000, thi / 1000, 'kN', 'Wire tension');
+  colourBar(bar, tlo / 1000, thi / 1000, 'kN', 'Wire tension', same);
 }
 
 /** Put the camera back where drawNet left it. */

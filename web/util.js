@@ -86,6 +86,19 @@ export const css = (rgb) => `rgb(${rgb[0]}, ${rgb[1]}, ${rgb[2]})`;
 
 /** Range [min, max] of an array of numbers (a degenerate range is widened). */
 export function range(values) {
+  const r = rawRange(values);
+  const [lo, hi] = r;
+  if (hi - lo < 1e-12 * Math.max(1, Math.abs(hi))) return [lo, lo + Math.max(1e-12, Math.abs(lo) * 1e-6)];
+  return r;
+}
+
+/** True when every finite value is the same (within round-off). */
+export function uniform(values) {
+  const [lo, hi] = rawRange(values);
+  return hi - lo < 1e-12 * Math.max(1, Math.abs(hi));
+}
+
+function rawRange(values) {
   let lo = Infinity;
   let hi = -Infinity;
   for (const v of values) {
@@ -94,13 +107,18 @@ export function range(values) {
     if (v > hi) hi = v;
   }
   if (lo === Infinity) return [0, 1];
-  if (hi - lo < 1e-12 * Math.max(1, Math.abs(hi))) return [lo, lo + Math.max(1e-12, Math.abs(lo) * 1e-6)];
   return [lo, hi];
 }
 
 /** Fill a colour-bar element: a gradient strip with its end labels and unit. */
-export function colourBar(container, lo, hi, unit, label) {
+export function colourBar(container, lo, hi, unit, label, same = false) {
   container.replaceChildren();
+  if (same) {
+    container.append(el('span', { class: 'cb-label', text: `${label} [${unit}]` }),
+      el('span', { class: 'cb-swatch', style: `background: ${css(colour(0.5))}` }),
+      el('span', { text: `uniform: ${fmt(lo)}` }));
+    return;
+  }
   const stops = [];
   for (let i = 0; i <= 8; i++) stops.push(`${css(colour(i / 8))} ${i * 12.5}%`);
   container.append(
