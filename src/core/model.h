@@ -167,7 +167,8 @@ void av_model_commit(av_model *m);
 
 /* --- integrators --- */
 typedef struct av_step_stats {
-    long iterations;     /* equilibrium iterations of the step */
+    long iterations;     /* equilibrium iterations of the step (dynamic relaxation) */
+    long newton;         /* Newton iterations of the step */
     double max_residual; /* largest out-of-balance force at the end, relative to force_scale */
     int rounds;          /* equilibria solved (contact changes, new failures) */
     int broken;          /* bonds broken in the step */
@@ -185,6 +186,11 @@ void av_work_release(av_work *w);
 /* quasistatic.c: one creep step of dt (equilibrium, contacts, failures, commit). */
 int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, char *msg,
                         size_t msg_len);
+
+/* newton.c: Newton iterations with the banded tangent on the step's equilibrium, from
+ * w->x. AV_OK when the largest out-of-balance force is below tol * force_scale; AV_ENOCONV
+ * when it cannot get there (w->x is then the best state found). */
+int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual);
 
 /* dynamic.c: explicit central differences with physical (optionally scaled) masses. */
 typedef struct av_dynamic {

@@ -100,7 +100,9 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
         long cap = 20000 + 400L * (m->n2 + m->n3);
         av_relax_opts o = {tol, m->force_scale, cap, 20};
         av_relax_stats rs = {0};
-        int rc = m->n_dof > 0 ? av_relax(&p, &o, w->x, &rs) : AV_OK;
+        double newton_residual = 0.0;
+        int rc = m->n_dof > 0 ? av_newton_solve(m, w, tol, &st->newton, &newton_residual) : AV_OK;
+        if (rc == AV_ENOCONV) rc = av_relax(&p, &o, w->x, &rs);
         st->iterations += rs.iterations;
         if (rc == AV_EUNSTABLE) {
             snprintf(msg, msg_len, "the snow moves without bound: nothing holds it");
