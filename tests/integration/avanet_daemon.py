@@ -175,9 +175,12 @@ def cli_run(design, tmp_path):
 
 
 def without_wall_time(result):
-    """A result with the only field that differs between two runs of one design removed."""
+    """A result without the fields that are measured times (numerics.wall_s and the time
+    spent in each effect), the only ones that differ between two runs of one design."""
     r = copy.deepcopy(result)
     r.get("numerics", {}).pop("wall_s", None)
+    for effect in r.get("effects", []):
+        effect.pop("time_s", None)
     return r
 
 

@@ -7,6 +7,7 @@ import socket
 from avanet_daemon import assert_error, load_design, variant
 
 FAST = load_design("column")
+NET = load_design("two_span")
 LIMIT = 1024 * 1024
 
 
@@ -59,7 +60,7 @@ def test_405_wrong_method(serve):
 
 def test_409_result_before_done(serve):
     d = serve("--workers", "1")
-    slow = variant(FAST, duration_s=FAST["simulation"]["duration_s"] * 200, name="slow")
+    slow = variant(NET, duration_s=NET["simulation"]["duration_s"] * 200, name="slow")
     job = d.submit(slow).json()["job"]
     err = assert_error(d.get(f"/api/v1/jobs/{job}/result"), 409, "not_done")
     assert str(job) in err["message"]

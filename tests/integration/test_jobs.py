@@ -5,9 +5,11 @@ import json
 from avanet_daemon import (assert_error, cli_run, load_design, reordered, variant,
                            without_wall_time)
 
-# A design that solves in a blink, and one that runs long enough to be caught running.
+# A design that solves in a blink, a small net (under a second), and that net over a long
+# enough time to be caught running (it is always cancelled).
 FAST = load_design("column")
-SLOW = variant(FAST, duration_s=FAST["simulation"]["duration_s"] * 200, name="long column")
+NET = load_design("two_span")
+SLOW = variant(NET, duration_s=NET["simulation"]["duration_s"] * 200, name="long two spans")
 
 
 def test_submit_poll_result_equals_cli(serve, tmp_path):
@@ -111,10 +113,10 @@ def test_twenty_concurrent_submissions(serve, tmp_path):
 
 def test_job_listing_and_exports(serve):
     d = serve("--workers", "1")
-    sub = d.submit(FAST).json()
-    d.wait(sub["job"])
+    sub = d.submit(NET).json()
+    assert d.wait(sub["job"])["status"] == "done"
     jobs = d.get("/api/v1/jobs?limit=5").json()["jobs"]
-    assert jobs[0]["job"] == sub["job"] and jobs[0]["name"] == FAST["name"]
+    assert jobs[0]["job"] == sub["job"] and jobs[0]["name"] == NET["name"]
     assert_error(d.get("/api/v1/jobs?limit=0"), 400, "bad_query")
     csv = d.get(f"/api/v1/jobs/{sub['job']}/result?format=csv")
     assert csv.status == 200 and csv.header("Content-Type").startswith("text/csv")

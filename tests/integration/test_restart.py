@@ -6,7 +6,8 @@ import sqlite3
 from avanet_daemon import Daemon, load_design, variant
 
 FAST = load_design("column")
-MEDIUM = variant(FAST, duration_s=FAST["simulation"]["duration_s"] * 10, name="medium")
+NET = load_design("two_span")
+MEDIUM = variant(NET, duration_s=NET["simulation"]["duration_s"] * 3, name="medium")
 
 
 def integrity(db):
@@ -35,7 +36,7 @@ def test_kill_9_while_jobs_run_then_restart(tmp_path):
 
 def test_sigterm_requeues_running_job_and_exits_0(tmp_path):
     d = Daemon(tmp_path, "--workers", "1").start()
-    slow = variant(FAST, duration_s=FAST["simulation"]["duration_s"] * 200, name="slow")
+    slow = variant(NET, duration_s=NET["simulation"]["duration_s"] * 200, name="slow")
     job = d.submit(slow).json()["job"]
     assert d.wait(job, states=("running", "done"))["status"] == "running"
     assert d.stop(signal.SIGTERM) == 0
