@@ -1,4 +1,4 @@
-"""Fixtures: a running daemon per test, stopped (SIGTERM) at the end."""
+"""Fixtures: a running daemon per test, stopped (SIGTERM) at the end, which must exit 0."""
 import sys
 from pathlib import Path
 
@@ -22,4 +22,6 @@ def serve(tmp_path):
     yield start
     for d in started:
         if d.proc and d.proc.poll() is None:
-            d.stop()
+            rc = d.stop()
+            # A clean shutdown, every time (under sanitizers this also catches leaks).
+            assert rc == 0, f"avanet serve exited {rc}:\n" + d.log_text()[-4000:]
