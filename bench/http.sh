@@ -6,7 +6,7 @@
 # Usage: bench/http.sh BUILD/avanet [DESIGN.json]. Prints p50 and p99 per endpoint.
 set -e
 BIN=${1:-build/avanet}
-DESIGN=${2:-tests/data/designs/column.json}
+DESIGN=${2:-tests/data/designs/two_span.json}
 DUR=${AVANET_BENCH_DURATION:-10s}
 tmp=$(mktemp -d)
 trap 'kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT

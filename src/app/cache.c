@@ -127,14 +127,24 @@ static int exec_simple(av_cache *c, int i) {
     return rc == SQLITE_DONE ? 0 : fail(c, statements[i]);
 }
 
+/* Writers of this process queue on a mutex rather than in SQLite's busy handler, whose
+ * sleeps of up to 100 ms would dominate the latency tail; busy_timeout still covers other
+ * processes. Every begin() is paired with one finish(). */
+static pthread_mutex_t write_lock = PTHREAD_MUTEX_INITIALIZER;
+
 static int begin(av_cache *c) {
-    return exec_simple(c, ST_BEGIN);
+    pthread_mutex_lock(&write_lock);
+    if (exec_simple(c, ST_BEGIN) == 0) return 0;
+    pthread_mutex_unlock(&write_lock);
+    return -1;
 }
-static int commit(av_cache *c) {
-    return exec_simple(c, ST_COMMIT);
-}
-static void rollback(av_cache *c) {
-    if (!sqlite3_get_autocommit(c->db)) exec_simple(c, ST_ROLLBACK);
+
+/* Commit when ok (rolling back if that fails), else roll back. Returns 0 when committed. */
+static int finish(av_cache *c, int ok) {
+    int rc = ok ? exec_simple(c, ST_COMMIT) : -1;
+    if (rc != 0 && !sqlite3_get_autocommit(c->db)) exec_simple(c, ST_ROLLBACK);
+    pthread_mutex_unlock(&write_lock);
+    return rc;
 }
 
 static int user_version(sqlite3 *db, int *v) {
@@ -286,17 +296,9 @@ int av_cache_result_get(av_cache *c, const char *key, char **json) {
 static int write_one(av_cache *c, sqlite3_stmt *s, const char *what) {
     int rc = sqlite3_step(s);
     sqlite3_reset(s);
-    if (rc != SQLITE_DONE) {
-        fail(c, what);
-        rollback(c);
-        return -1;
-    }
+    if (rc != SQLITE_DONE) fail(c, what);
     int changed = sqlite3_changes(c->db);
-    if (commit(c) != 0) {
-        rollback(c);
-        return -1;
-    }
-    return changed;
+    return finish(c, rc == SQLITE_DONE) == 0 ? changed : -1;
 }
 
 int av_cache_job_insert(av_cache *c, const char *key, const char *name, const char *design,
@@ -405,12 +407,10 @@ int av_cache_job_done(av_cache *c, int64_t id, const char *key, const char *resu
         fail(c, "job done");
         goto cleanup;
     }
-    sqlite3_reset(s);
-    rc = commit(c);
+    rc = 0;
 cleanup:
     sqlite3_reset(s);
-    if (rc != 0) rollback(c);
-    return rc;
+    return finish(c, rc == 0);
 }
 
 int av_cache_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_job_row *row),
