@@ -8,7 +8,8 @@
  * resolves its shear profile, but that raise never goes below the RVE radius: extra rows
  * are added only while h_l / rows > r_e (condition (47)). A layer thinner than r_e still
  * gets one row (and then fails (47)).
- * Columns: ceil(w / cell_m), at least one.
+ * Columns: ceil(w / cell_m), at least one; a scene where nothing varies across the
+ * slope uses one column instead (av_scene_columns(), scene.h).
  */
 #ifndef AVANET_CELLS_H
 #define AVANET_CELLS_H

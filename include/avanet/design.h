@@ -73,11 +73,17 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
 
 /**
  * Estimated cost of solving a scene, in seconds of one core of the reference machine:
- * AV_COST_S_PER_UNIT x cells x steps x quadrature directions x (1 + net nodes / cells).
- * A provisional model (the constant is to be calibrated by the accuracy study); its use
- * is to rank designs and to refuse absurd ones, not to promise a wall time.
+ *   AV_COST_S_PER_UNIT x cells x steps x quadrature directions
+ *     x (1 + AV_COST_NET_FACTOR x net nodes / cells)
+ * with the cells of the grid actually built (one column where nothing varies across
+ * the slope) and an upper estimate of the net nodes. Provisional constants, fitted to
+ * the user time of cases/reference/ and cases/example.json on the development machine
+ * (within a factor of 2 for scenes with a net; snow-only scenes are overestimated up to
+ * 10x); the accuracy study is to calibrate them. Its use is to rank designs and to
+ * refuse absurd ones, not to promise a wall time.
  */
-#define AV_COST_S_PER_UNIT 1.0e-7
+#define AV_COST_S_PER_UNIT 6.5e-7
+#define AV_COST_NET_FACTOR 35.0
 double av_design_cost_s(const av_scene *scene);
 
 /**

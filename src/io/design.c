@@ -13,6 +13,8 @@
  * - "output_every_s" absent or null: every time step.
  * - "mass_scaling" is accepted only with the dynamic integrator.
  * - A preset time step longer than the duration is cut to the duration.
+ * - Condition (47) and the cell limit are checked on the grid the solver builds: rows
+ *   from avanet/cells.h, columns from av_scene_columns().
  */
 #include "avanet/design.h"
 
@@ -540,7 +542,7 @@ static void check_net(const av_scene *s, av_errors *e, const parse_state *ps) {
 /* Condition (47) per layer and the cell count (DESIGN.md section 3, avanet/cells.h). */
 static void check_cells(const av_scene *s, av_errors *e, const parse_state *ps) {
     const char *cell_path = ps->cell_given ? "/simulation/cell_m" : "/simulation/accuracy";
-    int n2 = av_grid_columns(s->width_m, s->cell_m);
+    int n2 = av_scene_columns(s); /* the grid's own rule: one column when nothing varies */
     double w_e = s->width_m / n2;
     double rows = 0;
     for (int i = 0; i < s->n_layers; i++) {
@@ -595,7 +597,7 @@ cleanup:
 }
 
 double av_design_cost_s(const av_scene *s) {
-    int n2 = av_grid_columns(s->width_m, s->cell_m);
+    int n2 = av_scene_columns(s);
     double rows = 0;
     for (int i = 0; i < s->n_layers; i++)
         rows += av_layer_rows(s->layers[i].thickness_m, s->cell_m, av_rve_radius_m(&s->layers[i]));
@@ -603,5 +605,6 @@ double av_design_cost_s(const av_scene *s) {
     double steps = ceil(s->duration_s / s->time_step_s * (1 - 1e-12));
     double dirs = (double)s->n_theta * s->n_mu;
     double nodes = av_design_net_nodes(s);
-    return AV_COST_S_PER_UNIT * cells * steps * dirs * (1.0 + (cells > 0 ? nodes / cells : 0));
+    return AV_COST_S_PER_UNIT * cells * steps * dirs *
+           (1.0 + AV_COST_NET_FACTOR * (cells > 0 ? nodes / cells : 0));
 }

@@ -295,20 +295,37 @@ static void test_rows_and_columns(void **state) {
     assert_int_equal(av_grid_columns(0.05, 0.2), 1);
 }
 
-/* Cost = 1e-7 s x cells x steps x directions x (1 + nodes / cells), counted by hand. */
+/* Cost = c x cells x steps x directions x (1 + k nodes / cells), counted by hand. */
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
-    /* 5 x 5 cells (1 m / 0.2, 1 m / 0.2), 10 steps, 8 x 6 directions, no net */
+    /* one column (no structure, periodic sides) of 5 rows (1 m / 0.2), 10 steps,
+     * 8 x 6 directions, no net */
     load_valid("cases/reference/column_one_layer.json", &s);
-    assert_true(fabs(av_design_cost_s(&s) - AV_COST_S_PER_UNIT * 25 * 10 * 48) < 1e-15);
+    assert_true(fabs(av_design_cost_s(&s) - AV_COST_S_PER_UNIT * 5 * 10 * 48) < 1e-15);
     av_scene_release(&s);
     /* 30 x 4 cells, 4 steps, 48 directions; 5 row panels of longest edge 2 m at mesh
      * 0.5 m: 4 parts per edge, 15 nodes each, 75 in all */
     load_valid("cases/reference/two_span.json", &s);
-    double expect = AV_COST_S_PER_UNIT * 120 * 4 * 48 * (1.0 + 75.0 / 120.0);
+    double expect = AV_COST_S_PER_UNIT * 120 * 4 * 48 * (1.0 + AV_COST_NET_FACTOR * 75.0 / 120.0);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
+}
+
+/* av_run_json stops at bad input before any solving, naming the field. */
+static void test_run_refuses_bad_input(void **state) {
+    (void)state;
+    static const char *const texts[] = {"{\"slope\": ", "{\"slope\": {\"angle_deg\": 95}}"};
+    static const char *const paths[] = {"", "/slope/angle_deg"};
+    for (int i = 0; i < 2; i++) {
+        av_errors e;
+        av_errors_init(&e);
+        cJSON *result = (cJSON *)&e; /* must be reset */
+        assert_int_equal(av_run_json(texts[i], strlen(texts[i]), NULL, &result, &e), AV_EINPUT);
+        assert_null(result);
+        assert_string_equal(av_errors_first_path(&e), paths[i]);
+        av_errors_free(&e);
+    }
 }
 
 int main(void) {
@@ -317,7 +334,7 @@ int main(void) {
         cmocka_unit_test(test_bad_designs),          cmocka_unit_test(test_presets),
         cmocka_unit_test(test_poles_sorted),         cmocka_unit_test(test_every_error_reported),
         cmocka_unit_test(test_condition_47_message), cmocka_unit_test(test_rows_and_columns),
-        cmocka_unit_test(test_cost_model),
+        cmocka_unit_test(test_cost_model),           cmocka_unit_test(test_run_refuses_bad_input),
     };
     return cmocka_run_group_tests_name("design", tests, NULL, NULL);
 }
