@@ -1,13 +1,12 @@
 /*
  * run.c — one design from text to result JSON (av_run_json, avanet/design.h): parse,
- * validate, solve, add the classic comparison, write. Shared by `avanet run` and the
- * service's workers.
+ * validate, solve (the solver adds the classic comparison), write. Shared by `avanet run`
+ * and the service's workers.
  */
 #include "avanet/design.h"
 
 #include <stdlib.h>
 
-#include "avanet/classic.h"
 #include "design_internal.h"
 
 int av_run_json(const char *text, size_t len, const av_hooks *hooks, cJSON **result, av_errors *e) {
@@ -42,7 +41,6 @@ int av_run_json(const char *text, size_t len, const av_hooks *hooks, cJSON **res
                       r.n_messages ? r.messages[0] : "");
         goto cleanup;
     }
-    r.summary.classic = av_classic_of_scene(&scene, r.summary.force_per_metre_n_m);
     *result = av_result_to_json(&scene, &r, key);
     if (!*result) {
         rc = AV_ENOMEM;
