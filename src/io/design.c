@@ -4,6 +4,13 @@
  * checks that involve several fields (poles and panels inside the width, the row layout,
  * condition (47) of the paper per layer, size limits), presets resolved, poles sorted.
  *
+ * Required: slope.angle_deg (0 < x < 90), slope.ground_friction_deg (0 <= x < 90),
+ * snowpack.length_m and width_m (0 < x <= 1000), snowpack.layers (1..32), and in a net
+ * mesh_m, sag_m (>= 0), contact_size_m, wire and perimeter {young_pa, area_m2}.
+ * Defaults: ground_class "III", sides "free", accuracy "standard", integrator
+ * "quasi-static", stencil "compact", mass_scaling 1, breaking_load_n none (no
+ * utilisation); cell_m, time_step_s, quadrature and tolerance from the preset.
+ *
  * Choices where the specs are silent:
  * - "structure": absent, null and {} all mean no structure.
  * - A pole occupies [x2 - width/2, x2 + width/2]; that interval must lie in [0, w] and
