@@ -32,23 +32,32 @@ extern "C" {
 #define AV_MAX_NAME_LEN 200     /**< bytes of "name" */
 
 /**
- * What an accuracy preset resolves to. Provisional values: the accuracy study (bench/)
- * measures their error and cost and will retune them.
- *   draft:    cell 0.20 m, dt 3600 s, quadrature [8, 6],   tolerance 1e-4
- *   standard: cell 0.10 m, dt 1800 s, quadrature [12, 8],  tolerance 1e-6
- *   fine:     cell 0.05 m, dt  600 s, quadrature [16, 12], tolerance 1e-8
- * Row heights then follow avanet/cells.h (at least AV_MIN_ROWS_PER_LAYER rows per layer
- * where condition (47) allows). A preset time step longer than the duration is cut to
- * the duration; an explicit one is an error.
+ * What an accuracy preset resolves to, chosen from the accuracy study (bench/accuracy.md,
+ * `make bench-accuracy`): the cheapest knobs whose measured error stays within the
+ * preset's target (draft 5 %, standard 1 %, fine 0.2 %) on the reference scenes
+ * (cases/reference/). expected_error is the largest relative error the study measured for
+ * the preset over those scenes and the headline figures (structure force, largest wire
+ * tension, deflection and pole force, smallest bond fraction, largest snow displacement),
+ * against converged references. Row heights then follow avanet/cells.h (at least
+ * AV_MIN_ROWS_PER_LAYER rows per layer where condition (47) allows). A preset time step
+ * longer than the duration is cut to the duration; an explicit one is an error.
  */
 typedef struct av_preset {
     double cell_m, time_step_s;
     int n_theta, n_mu;
     double tolerance;
+    double expected_error; /**< measured, relative (0.01 = 1 %) */
 } av_preset;
 
 /** The preset of an accuracy level (static storage). */
 const av_preset *av_accuracy_preset(av_accuracy accuracy);
+
+/**
+ * The measured expected error (relative) of the scene's preset when the scene runs it
+ * unchanged (cell size, time step, quadrature and tolerance all the preset's, the time
+ * step possibly cut to the duration); -1 when any knob was overridden (not measured).
+ */
+double av_scene_expected_error(const av_scene *scene);
 
 /**
  * Parse and validate a layer object (API.md "snowpack.layers[i]") at path into *layer.
@@ -72,12 +81,19 @@ int av_design_from_json(const cJSON *root, av_scene *scene, av_errors *e);
 char *av_design_canonical(const cJSON *root, av_errors *e);
 
 /**
- * Estimated cost of solving a scene, in seconds of one core of the reference machine:
- * AV_COST_S_PER_UNIT x cells x steps x quadrature directions x (1 + net nodes / cells).
- * A provisional model (the constant is to be calibrated by the accuracy study); its use
- * is to rank designs and to refuse absurd ones, not to promise a wall time.
+ * Predicted wall time of solving a scene, in seconds of one core of this reference machine
+ * (2-core x86-64, -O2), fitted by `make bench-accuracy` on its sweep runs
+ * (bench/accuracy.md, "Cost model"):
+ *   AV_COST_C x N^AV_COST_P_SIZE x steps^AV_COST_P_STEPS x (-log10 tol)^AV_COST_P_TOL,
+ * N = snow cells + net nodes, steps = duration / time step, tol the equilibrium tolerance.
+ * Quadrature does not enter: without bond failure the linear law needs no per-direction
+ * work. Its use is to budget and refuse absurd designs; a single run may differ from it
+ * by the factor the bench reports.
  */
-#define AV_COST_S_PER_UNIT 1.0e-7
+#define AV_COST_C 1.0e-5
+#define AV_COST_P_SIZE 1.2
+#define AV_COST_P_STEPS 0.1
+#define AV_COST_P_TOL 0.0
 double av_design_cost_s(const av_scene *scene);
 
 /**

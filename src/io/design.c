@@ -23,15 +23,26 @@
 #include "avanet/cells.h"
 #include "design_internal.h"
 
+/* From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error} */
 static const av_preset k_presets[3] = {
-    {0.20, 3600.0, 8, 6, 1e-4},
-    {0.10, 1800.0, 12, 8, 1e-6},
-    {0.05, 600.0, 16, 12, 1e-8},
+    {0.20, 3600.0, 8, 6, 1e-4, 0.05},
+    {0.10, 1800.0, 12, 8, 1e-6, 0.01},
+    {0.05, 600.0, 16, 12, 1e-8, 0.002},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {
     if ((int)accuracy < 0 || (int)accuracy > 2) accuracy = AV_ACCURACY_STANDARD;
     return &k_presets[accuracy];
+}
+
+double av_scene_expected_error(const av_scene *s) {
+    const av_preset *p = av_accuracy_preset(s->accuracy);
+    int same_step = s->time_step_s == p->time_step_s ||
+                    (s->time_step_s == s->duration_s && s->duration_s < p->time_step_s);
+    if (s->cell_m == p->cell_m && same_step && s->n_theta == p->n_theta && s->n_mu == p->n_mu &&
+        s->tolerance == p->tolerance)
+        return p->expected_error;
+    return -1.0;
 }
 
 const char *const av_sides_names[] = {"free", "blocked", "periodic", NULL};
@@ -595,13 +606,13 @@ cleanup:
 }
 
 double av_design_cost_s(const av_scene *s) {
-    int n2 = av_grid_columns(s->width_m, s->cell_m);
+    int n2 = av_scene_columns(s);
     double rows = 0;
     for (int i = 0; i < s->n_layers; i++)
         rows += av_layer_rows(s->layers[i].thickness_m, s->cell_m, av_rve_radius_m(&s->layers[i]));
-    double cells = rows * n2;
+    double size = rows * n2 + av_design_net_nodes(s);
     double steps = ceil(s->duration_s / s->time_step_s * (1 - 1e-12));
-    double dirs = (double)s->n_theta * s->n_mu;
-    double nodes = av_design_net_nodes(s);
-    return AV_COST_S_PER_UNIT * cells * steps * dirs * (1.0 + (cells > 0 ? nodes / cells : 0));
+    double digits = fmax(-log10(s->tolerance), 1.0);
+    return AV_COST_C * pow(size, AV_COST_P_SIZE) * pow(fmax(steps, 1.0), AV_COST_P_STEPS) *
+           pow(digits, AV_COST_P_TOL);
 }

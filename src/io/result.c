@@ -107,6 +107,14 @@ static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_res
     put(w, o, "iterations", checked(w, cJSON_CreateNumber((double)r->numerics.iterations)));
     put_num(w, o, "max_residual", r->numerics.max_residual, "/numerics");
     put_num(w, o, "wall_s", r->numerics.wall_s, "/numerics");
+    if (s) {
+        put_num(w, o, "tolerance", s->tolerance, "/numerics");
+        double expected = av_scene_expected_error(s);
+        if (expected >= 0)
+            put_num(w, o, "expected_error", expected, "/numerics");
+        else
+            put(w, o, "expected_error", checked(w, cJSON_CreateNull()));
+    }
     if (s && s->integrator == AV_INTEGRATOR_DYNAMIC)
         put_num(w, o, "mass_scaling", r->numerics.mass_scaling, "/numerics");
 }

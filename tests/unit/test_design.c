@@ -295,19 +295,45 @@ static void test_rows_and_columns(void **state) {
     assert_int_equal(av_grid_columns(0.05, 0.2), 1);
 }
 
-/* Cost = 1e-7 s x cells x steps x directions x (1 + nodes / cells), counted by hand. */
+/* A preset run unchanged carries its measured error; any override makes it unknown. */
+static void test_expected_error(void **state) {
+    (void)state;
+    av_scene s;
+    load_valid("cases/reference/two_span.json", &s); /* draft, nothing overridden */
+    const av_preset *p = av_accuracy_preset(AV_ACCURACY_DRAFT);
+    assert_true(p->expected_error > 0 && p->expected_error <= 0.05);
+    assert_true(av_scene_expected_error(&s) == p->expected_error);
+    s.tolerance *= 0.1;
+    assert_true(av_scene_expected_error(&s) == -1.0);
+    av_scene_release(&s);
+    for (int a = 0; a < 3; a++) { /* finer presets promise no larger errors */
+        const av_preset *q = av_accuracy_preset((av_accuracy)a);
+        if (a > 0)
+            assert_true(q->expected_error <=
+                        av_accuracy_preset((av_accuracy)(a - 1))->expected_error);
+    }
+}
+
+/* Cost = C N^a steps^b digits^g, N = cells + net nodes, counted by hand. */
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
-    /* 5 x 5 cells (1 m / 0.2, 1 m / 0.2), 10 steps, 8 x 6 directions, no net */
+    /* one column (periodic, no structure) of 5 rows (1 m / 0.2), 10 steps, tolerance 1e-4 */
     load_valid("cases/reference/column_one_layer.json", &s);
-    assert_true(fabs(av_design_cost_s(&s) - AV_COST_S_PER_UNIT * 25 * 10 * 48) < 1e-15);
-    av_scene_release(&s);
-    /* 30 x 4 cells, 4 steps, 48 directions; 5 row panels of longest edge 2 m at mesh
-     * 0.5 m: 4 parts per edge, 15 nodes each, 75 in all */
-    load_valid("cases/reference/two_span.json", &s);
-    double expect = AV_COST_S_PER_UNIT * 120 * 4 * 48 * (1.0 + 75.0 / 120.0);
+    double expect =
+        AV_COST_C * pow(5, AV_COST_P_SIZE) * pow(10, AV_COST_P_STEPS) * pow(4, AV_COST_P_TOL);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
+    av_scene_release(&s);
+    /* 30 x 4 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
+     * edge, 15 nodes each, 75 in all */
+    load_valid("cases/reference/two_span.json", &s);
+    expect =
+        AV_COST_C * pow(120 + 75, AV_COST_P_SIZE) * pow(4, AV_COST_P_STEPS) * pow(4, AV_COST_P_TOL);
+    assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
+    /* more cells cost more */
+    double coarse = av_design_cost_s(&s);
+    s.cell_m = 0.1;
+    assert_true(av_design_cost_s(&s) > coarse);
     av_scene_release(&s);
 }
 
@@ -317,7 +343,7 @@ int main(void) {
         cmocka_unit_test(test_bad_designs),          cmocka_unit_test(test_presets),
         cmocka_unit_test(test_poles_sorted),         cmocka_unit_test(test_every_error_reported),
         cmocka_unit_test(test_condition_47_message), cmocka_unit_test(test_rows_and_columns),
-        cmocka_unit_test(test_cost_model),
+        cmocka_unit_test(test_cost_model),           cmocka_unit_test(test_expected_error),
     };
     return cmocka_run_group_tests_name("design", tests, NULL, NULL);
 }

@@ -1,0 +1,152 @@
+"""The accuracy study's own logic (bench/accuracy.py) on tiny scenes.
+
+The scene: a periodic row of poles 1 m apart (pole 0.2 m wide) in a snowpack of two layers,
+a soft purely elastic bottom layer (ice Young 9 MPa, no viscosity) under a stiff viscous top
+layer (9 GPa, 1e11 Pa s: Maxwell time tau = eta / K = 11 s). The top layer creeps and loads the
+elastic layer, so the pole force has a transient over hours, where the time step matters.
+
+Theoretical order of the time step (DESIGN.md section 2): the linear law is advanced by the
+exponential integrator for a strain increment spread evenly over the step,
+sig+ = e^(-dt/tau) sig + K tau (1 - e^(-dt/tau)) deps/dt. At dt >= 450 s >> tau the first
+term is below e^-40 and the update is sig+ = eta deps/dt: backward Euler of the viscous
+flow. The slow mode (viscous top layer against the elastic bottom one) is then integrated
+by backward Euler, whose order is 1. (It would be 2 for dt << tau.) Pole and cell grids are
+chosen so that every grid resolves the pole's width exactly (1, 2, 4, 8 columns).
+"""
+import copy
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "bench"))
+
+import accuracy as A  # noqa: E402
+
+BIN = os.environ.get("AVANET_BIN", str(ROOT / "build" / "avanet"))
+
+
+def layer(thickness, density, coordination, young, viscosity):
+    return {"thickness_m": thickness, "density_kg_m3": density, "coordination": coordination,
+            "grain_diameter_m": 0.002,
+            "ice": {"young_pa": young, "viscosity_pa_s": viscosity, "exponent": 1.0,
+                    "failure_stress_pa": None},
+            "fabric": {"phi_density": "uniform"}}
+
+
+TINY = {
+    "name": "tiny transient: creeping layer on an elastic one, a row of poles",
+    "slope": {"angle_deg": 30.0, "ground_friction_deg": 35.0, "ground_class": "III"},
+    "snowpack": {"length_m": 5.0, "width_m": 1.0, "sides": "periodic",
+                 "layers": [layer(0.4, 250, 3.0, 9.0e6, None),
+                            layer(0.6, 350, 3.5, 9.0e9, 1.0e11)]},
+    "structure": {"poles": [{"x2_m": 0.5, "width_m": 0.2, "height_m": 1.5}]},
+    "simulation": {"duration_s": 14400, "accuracy": "standard", "integrator": "quasi-static",
+                   "stencil": "compact", "output_every_s": 3600},
+}
+BASE = {"cell_m": 0.1, "time_step_s": 900.0, "quadrature": [8, 6], "tolerance": 1e-8}
+KNOBS = {
+    "cell_m": [0.2, 0.1, 0.05, 0.025],
+    "time_step_s": [3600.0, 1800.0, 900.0, 450.0],
+    "quadrature": [[4, 3], [8, 6], [16, 12]],
+    "tolerance": [1e-3, 1e-4, 1e-5, 1e-10],
+}
+
+
+@pytest.fixture(scope="module")
+def study():
+    if not Path(BIN).exists():
+        pytest.skip("no avanet binary")
+    base, sweeps = A.sweep_scene(BIN, TINY, knobs=KNOBS, base=BASE, max_run_s=1e9)
+    refs, conv = A.references(base, sweeps)
+    return base, sweeps, refs, conv
+
+
+def errors(sweeps, refs, conv, knob, fig):
+    return [A.knob_errors(r, refs, knob, conv)[fig] for r in sweeps[knob]]
+
+
+def test_every_level_ran(study):
+    base, sweeps, _, conv = study
+    assert base["status"] == "ok"
+    for knob, levels in KNOBS.items():
+        assert [r["value"] for r in sweeps[knob]] == levels
+        assert all(r["status"] == "ok" for r in sweeps[knob])
+    # the pole takes a load, and figures without a structure part are left out
+    assert conv["max_pole_force_n"] > 1000.0
+    assert "max_wire_tension_n" not in A.applicable(conv)
+
+
+@pytest.mark.parametrize("knob", ["cell_m", "time_step_s", "tolerance"])
+def test_errors_shrink_as_each_knob_is_refined(study, knob):
+    _, sweeps, refs, conv = study
+    for fig in ("max_pole_force_n", "max_snow_displacement_m"):
+        e = errors(sweeps, refs, conv, knob, fig)[:3]  # three levels before the reference
+        assert e[0] > e[1] > e[2] > 0, (knob, fig, e)
+
+
+def test_cell_and_time_step_errors_are_of_first_order(study):
+    _, sweeps, refs, _ = study
+    # cell size: the blocked cells hold u = 0 at their centre, half a cell inside the pole,
+    # an O(h) shift of the pole's face; time step: backward Euler of the slow mode
+    for knob in ("cell_m", "time_step_s"):
+        v, method, p = refs[knob]["max_pole_force_n"]
+        assert method == "Richardson", (knob, method, p)
+        assert abs(p - 1.0) < 0.15, (knob, p)
+    # the extrapolation is consistent: the finest run lies between it and the coarser ones
+    f = [r["figures"]["max_pole_force_n"] for r in sweeps["time_step_s"]]
+    r = refs["time_step_s"]["max_pole_force_n"][0]
+    assert (f[-1] - r) * (f[0] - r) > 0 and abs(f[-1] - r) < abs(f[-2] - r)
+
+
+def test_observed_order_of_the_time_step_matches_backward_euler(study):
+    _, sweeps, _, _ = study
+    recs = sweeps["time_step_s"]
+    h = [r["value"] for r in recs]
+    for fig in ("max_pole_force_n", "max_snow_displacement_m"):
+        f = [r["figures"][fig] for r in recs]
+        p = A.observed_order(f[-3:], h[-3:])
+        assert p is not None and abs(p - 1.0) < 0.15, (fig, p)
+        assert abs(p - 2.0) > 0.5  # not the order of the dt << tau regime
+
+
+def test_quadrature_is_exact_while_no_bond_fails(study):
+    # DESIGN.md section 2: the theta midpoints and Gauss-Legendre in mu integrate the intact
+    # linear law exactly, so the quadrature knob must not move any figure
+    _, sweeps, refs, conv = study
+    for fig in A.applicable(conv):
+        assert max(errors(sweeps, refs, conv, "quadrature", fig)) < 1e-9
+        assert refs["quadrature"][fig][1] == "flat"
+
+
+def test_steady_creep_is_exact_in_time():
+    # one viscous layer, no structure: the stress is fixed by the weight above, the strain rate
+    # is constant and the exponential integrator is exact, whatever the step
+    if not Path(BIN).exists():
+        pytest.skip("no avanet binary")
+    d = copy.deepcopy(TINY)
+    d["snowpack"]["layers"] = [layer(1.0, 300, 3.5, 9.0e9, 1.0e11)]
+    d["structure"] = None
+    sim = {"cell_m": 0.1, "quadrature": [8, 6], "tolerance": 1e-10}
+    u = [A.run(BIN, d, dict(sim, time_step_s=dt))["figures"]["max_snow_displacement_m"]
+         for dt in (14400.0, 3600.0, 900.0)]
+    assert u[0] > 0
+    assert max(abs(x - u[-1]) for x in u) < 1e-7 * u[-1]
+
+
+def test_richardson_and_orders_on_closed_forms():
+    # f(h) = 3 + 2 h^2: order 2, Richardson recovers 3 exactly
+    h = [0.4, 0.2, 0.1, 0.05]
+    f = [3 + 2 * x * x for x in h]
+    assert abs(A.observed_order(f[-3:], h[-3:]) - 2.0) < 1e-9
+    v, method, p = A.knob_reference(f, h)
+    assert method == "Richardson" and abs(v - 3.0) < 1e-12 and abs(p - 2) < 1e-9
+    # an oscillating sequence has no clean order: the finest run is the reference
+    g = [1.0, 1.2, 1.1, 1.15]
+    assert A.knob_reference(g, h)[1] == "finest"
+    # the cheapest combination within the target
+    knob_err = {"a": [(1, 0.03), (2, 0.001)], "b": [(1, 0.02), (2, 0.0)]}
+    best = A.choose_preset(0.025, knob_err, lambda s: s["a"] * 10 + s["b"])
+    assert best[1] == {"a": 2, "b": 1}
