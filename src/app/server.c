@@ -14,10 +14,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "request.h"
 #include "serve.h"
 
 typedef struct request {
@@ -31,27 +31,6 @@ typedef struct request {
     int answered; /* a response was queued before the body was read */
     unsigned status;
 } request;
-
-static int header_is_json(const char *ct) {
-    if (!ct) return 0;
-    while (*ct == ' ')
-        ct++;
-    size_t n = strlen("application/json");
-    return strncasecmp(ct, "application/json", n) == 0 &&
-           (ct[n] == '\0' || ct[n] == ';' || ct[n] == ' ');
-}
-
-/* Compare without an early exit, so the time taken says nothing about the token. */
-static int token_ok(const char *expected, const char *header) {
-    const char *prefix = "Bearer ";
-    if (!header || strncasecmp(header, prefix, strlen(prefix)) != 0) return 0;
-    const char *given = header + strlen(prefix);
-    size_t a = strlen(expected), b = strlen(given);
-    unsigned char diff = a != b;
-    for (size_t i = 0; i < a; i++)
-        diff |= (unsigned char)(expected[i] ^ given[i < b ? i : 0]);
-    return diff == 0;
-}
 
 static enum MHD_Result send_response(av_server *s, struct MHD_Connection *c, request *r,
                                      av_response *resp) {
@@ -98,32 +77,18 @@ static enum MHD_Result send_error(av_server *s, struct MHD_Connection *c, reques
 /* First call of a request: everything that can be decided from the headers. Returns 1 when
  * an answer was queued (into *ret). */
 static int early_answer(av_server *s, struct MHD_Connection *c, request *r, enum MHD_Result *ret) {
-    int route = av_route_match(r->method, r->path, &r->hit);
-    const char *msg = NULL, *code = NULL;
-    unsigned status = 0;
-    int has_body = strcmp(r->method, "POST") == 0;
-    if (route == 404) {
-        status = 404, code = "not_found", msg = "not found";
-    } else if (route == 405) {
-        status = 405, code = "method_not_allowed", msg = "method not allowed on this path";
-    } else if (atomic_load(&s->stopping)) {
-        status = 503, code = "shutting_down", msg = "the service is shutting down";
-    } else if (s->token && (has_body || strcmp(r->method, "DELETE") == 0) &&
-               !token_ok(s->token, MHD_lookup_connection_value(c, MHD_HEADER_KIND,
-                                                               MHD_HTTP_HEADER_AUTHORIZATION))) {
-        status = 401, code = "unauthorized", msg = "this request needs Authorization: Bearer";
-    } else if (has_body && !header_is_json(MHD_lookup_connection_value(
-                               c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_TYPE))) {
-        status = 415, code = "unsupported_media_type", msg = "the body must be application/json";
-    } else if (has_body) {
-        const char *cl =
-            MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
-        if (cl && strtoull(cl, NULL, 10) > AV_BODY_LIMIT)
-            status = 413, code = "body_too_large", msg = "the body exceeds 1 MiB";
-    }
-    if (!status) return 0;
+    av_http_headers h = {
+        .content_type =
+            MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_TYPE),
+        .authorization =
+            MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_AUTHORIZATION),
+        .content_length =
+            MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH),
+    };
+    av_response resp = {.fd = -1};
+    if (!av_http_precheck(s, r->method, r->path, &h, &r->hit, &resp)) return 0;
     r->answered = 1;
-    *ret = send_error(s, c, r, status, code, msg);
+    *ret = send_response(s, c, r, &resp);
     return 1;
 }
 
@@ -187,31 +152,10 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
     return send_response(s, c, r, &resp);
 }
 
-static int hex_value(char c) {
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
-}
-
-/* Percent-decoding of the URL and its arguments in place. "%00" stays as it is: decoded it
- * would cut the path short ("/%00/../x" read as "/"); kept, the '%' makes the web path
- * sanitiser refuse it. */
 static size_t unescape(void *cls, struct MHD_Connection *c, char *s) {
     (void)cls;
     (void)c;
-    char *w = s;
-    for (const char *r = s; *r; r++) {
-        int hi = r[1] ? hex_value(r[1]) : -1, lo = hi >= 0 && r[2] ? hex_value(r[2]) : -1;
-        if (*r == '%' && hi >= 0 && lo >= 0 && (hi | lo) != 0) {
-            *w++ = (char)(hi * 16 + lo);
-            r += 2;
-        } else {
-            *w++ = *r;
-        }
-    }
-    *w = '\0';
-    return (size_t)(w - s);
+    return av_url_unescape(s);
 }
 
 static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,

@@ -1,0 +1,69 @@
+# mk/reliability.mk — sanitizers, fuzzing and load (tests/fuzz, tests/load, scripts/).
+#
+#   make test-sanitize          unit + integration suites under ASan+UBSan, the daemon's
+#                               integration tests under TSan, `avanet run` under valgrind
+#   make fuzz FUZZ_SECONDS=N    each libFuzzer target for N s (default 60) on its corpus
+#   make fuzz-regress           each target once over its corpus (crash inputs included)
+#   make load                   200 connections for 60 s against a fresh daemon (wrk)
+#
+# Each sanitizer has its own build tree, so the objects of one never mix with another's.
+
+ASAN_BUILD := build/asan
+TSAN_BUILD := build/tsan
+FUZZ_BUILD := build/fuzz
+ASAN_SAN   := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+TSAN_SAN   := -fsanitize=thread
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := design http
+
+.PHONY: test-sanitize sanitize-asan sanitize-tsan sanitize-valgrind fuzz fuzz-build \
+        fuzz-regress load
+
+test-sanitize: sanitize-asan sanitize-tsan sanitize-valgrind
+
+sanitize-asan:
+	@$(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) SAN="$(ASAN_SAN)" OPT=-O1 \
+	  $(ASAN_BUILD)/avanet $(UNIT_SRC:tests/unit/%.c=$(ASAN_BUILD)/tests/%)
+	@sh scripts/sanitize.sh asan $(ASAN_BUILD)
+
+sanitize-tsan:
+	@$(MAKE) --no-print-directory BUILD=$(TSAN_BUILD) SAN="$(TSAN_SAN)" OPT=-O1 $(TSAN_BUILD)/avanet
+	@sh scripts/sanitize.sh tsan $(TSAN_BUILD)
+
+# valgrind needs a build without sanitizers: the normal one.
+sanitize-valgrind: $(BIN)
+	@sh scripts/sanitize.sh valgrind $(BUILD)
+
+# libFuzzer: clang, the project's code with -fsanitize=fuzzer-no-link so the fuzzer sees
+# its coverage; the system libraries (cJSON, SQLite, MHD) are not instrumented.
+FUZZ_CFLAGS := -std=c11 -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc/app -g -O1 \
+  -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all \
+  $(PKG_CFLAGS)
+FUZZ_SRC := $(CORE_SRC) $(IO_SRC) $(filter-out src/app/main.c,$(APP_SRC))
+FUZZ_OBJ := $(FUZZ_SRC:%.c=$(FUZZ_BUILD)/%.o)
+FUZZ_BIN := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)
+
+$(FUZZ_BUILD)/src/%.o: src/%.c
+	@mkdir -p $(dir $@)
+	clang $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+
+$(FUZZ_BUILD)/src/app/openapi.o: docs/openapi.json
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
+	clang $(FUZZ_CFLAGS) -fsanitize=fuzzer -o $@ $^ $(PKG_LIBS) -lpthread -lm
+
+# Named here so make keeps them (objects reached only through a pattern rule are deleted).
+.SECONDARY: $(FUZZ_OBJ)
+
+fuzz-build: $(FUZZ_BIN)
+
+fuzz: $(FUZZ_BIN)
+	@sh scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+fuzz-regress: $(FUZZ_BIN)
+	@sh scripts/fuzz.sh $(FUZZ_BUILD) 0 $(FUZZ_TARGETS)
+
+load: $(BIN)
+	@sh tests/load/run.sh $(BIN)
+
+-include $(FUZZ_OBJ:.o=.d)

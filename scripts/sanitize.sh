@@ -1,0 +1,58 @@
+#!/bin/sh
+# Run the test suites under one sanitizer (make test-sanitize, mk/reliability.mk).
+# Usage: scripts/sanitize.sh asan|tsan|valgrind BUILD_DIR
+#   asan      the unit binaries and the integration suite, built with ASan+UBSan
+#   tsan      the integration suite (the daemon's threads), built with TSan
+#   valgrind  `avanet run` on a reference case under memcheck (a plain build)
+# Sanitizer reports go to files in BUILD_DIR/san-reports (a daemon's stderr is a test's
+# log file, and a report there could go unseen); any report file fails the run.
+set -u
+mode=$1
+build=$2
+root=$(pwd)
+reports="$root/$build/san-reports"
+rm -rf "$reports"
+mkdir -p "$reports"
+status=0
+t0=$(date +%s)
+
+integration() {
+    AVANET_BIN="$root/$build/avanet" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
+        tests/integration || status=1
+}
+
+case "$mode" in
+asan)
+    export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:strict_string_checks=1"
+    export UBSAN_OPTIONS="log_path=$reports/ubsan:print_stacktrace=1:halt_on_error=1"
+    sh tests/run.sh "$build" unit || status=1
+    integration
+    ;;
+tsan)
+    export TSAN_OPTIONS="log_path=$reports/tsan:halt_on_error=1:second_deadlock_stack=1"
+    integration
+    ;;
+valgrind)
+    out="$reports/result.json"
+    valgrind --error-exitcode=1 --leak-check=full --log-file="$reports/valgrind.%p" \
+        "$build/avanet" run cases/reference/poles_only.json -o "$out" --quiet || status=1
+    # A clean run leaves its log with "ERROR SUMMARY: 0 errors"; keep only bad logs.
+    for f in "$reports"/valgrind.*; do
+        grep -q "ERROR SUMMARY: 0 errors" "$f" && rm -f "$f"
+    done
+    rm -f "$out"
+    ;;
+*)
+    echo "usage: scripts/sanitize.sh asan|tsan|valgrind BUILD_DIR" >&2
+    exit 2
+    ;;
+esac
+
+for f in "$reports"/*; do
+    [ -f "$f" ] || continue
+    echo "== $mode report $f"
+    cat "$f"
+    status=1
+done
+echo "sanitize $mode: $([ $status -eq 0 ] && echo clean || echo FAILED) in $(($(date +%s) - t0)) s"
+exit $status
