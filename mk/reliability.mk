@@ -22,12 +22,12 @@ FUZZ_TARGETS := design http
 test-sanitize: sanitize-asan sanitize-tsan sanitize-valgrind
 
 sanitize-asan:
-	@$(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) SAN="$(ASAN_SAN)" OPT=-O1 \
+	@$(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) SAN="$(ASAN_SAN)" \
 	  $(ASAN_BUILD)/avanet $(UNIT_SRC:tests/unit/%.c=$(ASAN_BUILD)/tests/%)
 	@sh scripts/sanitize.sh asan $(ASAN_BUILD)
 
 sanitize-tsan:
-	@$(MAKE) --no-print-directory BUILD=$(TSAN_BUILD) SAN="$(TSAN_SAN)" OPT=-O1 $(TSAN_BUILD)/avanet
+	@$(MAKE) --no-print-directory BUILD=$(TSAN_BUILD) SAN="$(TSAN_SAN)" $(TSAN_BUILD)/avanet
 	@sh scripts/sanitize.sh tsan $(TSAN_BUILD)
 
 # valgrind needs a build without sanitizers: the normal one.

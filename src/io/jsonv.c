@@ -258,6 +258,25 @@ static long nesting_exceeded_at(const char *s, size_t len, int limit) {
     return -1;
 }
 
+/* Returns the byte offset of the first control character (below U+0020) written raw
+ * inside a string, or -1. JSON wants them escaped; cJSON would take them as they are. */
+static long raw_control_at(const char *s, size_t len) {
+    int in_string = 0;
+    for (size_t i = 0; i < len; i++) {
+        unsigned char c = (unsigned char)s[i];
+        if (!in_string) {
+            in_string = c == '"';
+        } else if (c < 0x20) {
+            return (long)i;
+        } else if (c == '\\') {
+            i++;
+        } else if (c == '"') {
+            in_string = 0;
+        }
+    }
+    return -1;
+}
+
 cJSON *av_json_parse(const char *buf, size_t len, av_errors *e) {
     long at = utf8_invalid_at((const unsigned char *)buf, len);
     if (at >= 0) {
@@ -267,6 +286,11 @@ cJSON *av_json_parse(const char *buf, size_t len, av_errors *e) {
     at = nesting_exceeded_at(buf, len, AV_JSON_MAX_DEPTH);
     if (at >= 0) {
         av_errors_add(e, "", "nesting deeper than %d levels at byte %ld", AV_JSON_MAX_DEPTH, at);
+        return NULL;
+    }
+    at = raw_control_at(buf, len);
+    if (at >= 0) {
+        av_errors_add(e, "", "unescaped control character in a string at byte %ld", at);
         return NULL;
     }
     char *copy = malloc(len + 1);

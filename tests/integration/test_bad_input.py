@@ -1,0 +1,173 @@
+"""Malformed and hostile requests from the table data/bad_requests.jsonl, each sent to one
+running daemon: it must answer with the listed 4xx and a JSON error naming the field, and
+then still answer the next request (a health check after every case)."""
+import copy
+import json
+import re
+import socket
+import time
+from pathlib import Path
+
+import pytest
+
+from avanet_daemon import REPO, Daemon, load_design
+from http_raw import send
+
+TABLE = Path(__file__).resolve().parent / "data" / "bad_requests.jsonl"
+BASES = {
+    "column": load_design("column"),
+    "two_span": json.loads((REPO / "cases" / "reference" / "two_span.json").read_text()),
+    "material": json.loads((REPO / "cases" / "material" / "example_rve.json").read_text()),
+}
+
+
+def load_table():
+    cases = []
+    for n, line in enumerate(TABLE.read_text().splitlines(), 1):
+        if line.strip() and not line.startswith("#"):
+            c = json.loads(line)
+            c["line"] = n
+            cases.append(c)
+    return cases
+
+
+CASES = load_table()
+
+MACRO = re.compile(rb"@(nest|onest|str|digits|hex|rep)\(([^)]*)\)")
+
+
+def expand(text):
+    """The bytes of a table text with its macros expanded (see the table's header)."""
+    def one(m):
+        name, arg = m.group(1).decode(), m.group(2)
+        if name == "hex":
+            return bytes.fromhex(arg.decode())
+        if name == "rep":
+            n, _, what = arg.partition(b",")
+            return what.replace(b"\\,", b",") * int(n)
+        n = int(arg)
+        return {"nest": b"[" * n + b"]" * n, "onest": b'{"a":' * n + b"1" + b"}" * n,
+                "str": b"x" * n, "digits": b"1" * n}[name]
+    return MACRO.sub(one, text.encode("utf-8"))
+
+
+def pointer_parts(ptr):
+    return [p.replace("~1", "/").replace("~0", "~") for p in ptr.split("/")[1:]]
+
+
+def locate(doc, ptr):
+    """(container, key) of a JSON Pointer inside doc; list indices become ints."""
+    parts = pointer_parts(ptr)
+    node = doc
+    for p in parts[:-1]:
+        node = node[int(p)] if isinstance(node, list) else node[p]
+    last = parts[-1]
+    return node, int(last) if isinstance(node, list) else last
+
+
+def body_of(case):
+    if "body" in case:
+        return expand(case["body"])
+    base = case.get("base", "column")
+    if base == "none":
+        return b""
+    doc = copy.deepcopy(BASES[base])
+    for ptr, value in case.get("set", {}).items():
+        node, key = locate(doc, ptr)
+        node[key] = expand(value).decode() if isinstance(value, str) else value
+    for ptr in case.get("del", []):
+        node, key = locate(doc, ptr)
+        del node[key]
+    raws = {}
+    for i, (ptr, text) in enumerate(case.get("raw", {}).items()):
+        mark = f"@@raw{i}@@"
+        raws[mark] = expand(text)
+        if ptr:
+            node, key = locate(doc, ptr)
+            node[key] = mark
+    out = json.dumps(doc).encode()
+    for mark, data in raws.items():
+        if f'"{mark}"'.encode() in out:
+            out = out.replace(f'"{mark}"'.encode(), data)
+        else:
+            out += data  # pointer "": after the document
+    return out
+
+
+@pytest.fixture(scope="module")
+def daemon(tmp_path_factory):
+    d = Daemon(tmp_path_factory.mktemp("bad"), "--workers", "1", web=REPO / "web").start()
+    yield d
+    assert d.stop() == 0
+
+
+def test_the_table_is_large_and_unique():
+    ids = [c["id"] for c in CASES]
+    assert len(ids) >= 100
+    assert len(set(ids)) == len(ids)
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c["id"] for c in CASES])
+def test_bad_request(daemon, case):
+    method = case.get("m", "POST")
+    target = expand(case.get("p", "/api/v1/validate"))
+    body = body_of(case)
+    headers = {}
+    if body or method == "POST":
+        headers["Content-Type"] = "application/json"
+    for k, v in case.get("h", {}).items():
+        if v is None:
+            headers.pop(k, None)
+        else:
+            headers[k] = v
+    status, code, ptr = case["expect"]
+    r = send(daemon.port, method, target, headers, body, slow=case.get("slow"))
+    where = f"line {case['line']} {case['id']}"
+    assert r is not None, f"{where}: connection closed without an answer"
+    assert r.status == status, (where, r.status, r.body[:300])
+    if status >= 400:
+        assert r.header("content-type") == "application/json", where
+        err = r.json()["error"]
+        assert set(err) >= {"code", "message", "path"}, where
+        assert isinstance(err["message"], str) and err["message"], where
+        assert err["path"] == "" or err["path"].startswith("/"), where
+        if code is not None:
+            assert err["code"] == code, (where, err)
+        if ptr is not None and ptr.endswith("*"):
+            assert err["path"].startswith(ptr[:-1]), (where, err)
+        elif ptr is not None:
+            assert err["path"] == ptr, (where, err)
+        if status == 405:
+            assert r.header("allow"), where
+        if status == 422 and r.json().get("errors"):
+            assert err["path"] == r.json()["errors"][0]["path"], where
+    assert b"root:" not in r.body and b"BUILD" not in r.body, where  # nothing from outside web/
+    # ... and the daemon answers the next request.
+    h = send(daemon.port, "GET", "/api/v1/health")
+    assert h is not None and h.status == 200 and h.json()["status"] == "ok", where
+
+
+def test_stalled_connections_do_not_block_others(daemon):
+    """Slow-loris: clients that send half a request and stall hold a connection each; the
+    daemon keeps answering everybody else meanwhile."""
+    stalled = []
+    try:
+        for i in range(40):
+            s = socket.create_connection(("127.0.0.1", daemon.port), timeout=10)
+            if i % 2:
+                s.sendall(b"POST /api/v1/validate HTTP/1.1\r\nHost: x\r\n"
+                          b"Content-Type: application/json\r\nContent-Length: 5000\r\n\r\n{\"na")
+            else:
+                s.sendall(b"GET /api/v1/hea")  # not even a whole request line
+            stalled.append(s)
+        t0 = time.monotonic()
+        for _ in range(20):
+            r = send(daemon.port, "GET", "/api/v1/health", timeout=10)
+            assert r is not None and r.status == 200
+        r = send(daemon.port, "POST", "/api/v1/validate", {"Content-Type": "application/json"},
+                 json.dumps(BASES["column"]).encode())
+        assert r.status == 200 and r.json()["valid"] is True
+        assert time.monotonic() - t0 < 10  # a bound on waiting, not a measurement
+    finally:
+        for s in stalled:
+            s.close()
