@@ -208,7 +208,8 @@ test('a bad field shows its error next to the field; the JSON editor drives the 
 test('a running job shows its progress and can be cancelled', async () => {
   const page = await newPage(browser);
   await openWithExample(page, slowIndex);
-  await page.selectOption('#f-accuracy', 'draft');
+  /* the standard preset keeps the longest example busy long enough to be cancelled */
+  await page.selectOption('#f-accuracy', 'standard');
   await page.waitForSelector('#validity.ok', { timeout: 10000 });
   await page.click('#submit');
   await page.waitForSelector('#run:not([hidden])', { timeout: 5000 });
