@@ -46,4 +46,14 @@ static inline cJSON *tu_parse_file(const char *path, av_errors *e) {
     return root;
 }
 
+/* Read a design file into s; returns av_design_from_json()'s status, or -1 when the file
+ * is missing or not JSON. Errors go to e. */
+static inline int tu_load_scene(const char *path, av_scene *s, av_errors *e) {
+    cJSON *root = tu_parse_file(path, e);
+    if (!root) return -1;
+    int rc = av_design_from_json(root, s, e);
+    cJSON_Delete(root);
+    return rc;
+}
+
 #endif

@@ -120,10 +120,7 @@ static double num_at(const cJSON *o, const char *key) {
 static void load_scene(const char *path, av_scene *s) {
     av_errors e;
     av_errors_init(&e);
-    cJSON *root = tu_parse_file(path, &e);
-    assert_non_null(root);
-    assert_int_equal(av_design_from_json(root, s, &e), AV_OK);
-    cJSON_Delete(root);
+    assert_int_equal(tu_load_scene(path, s, &e), AV_OK);
     av_errors_free(&e);
 }
 
