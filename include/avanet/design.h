@@ -78,12 +78,13 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  * with the cells of the grid actually built (one column where nothing varies across
  * the slope) and an upper estimate of the net nodes. Provisional constants, fitted to
  * the user time of cases/reference/ and cases/example.json on the development machine
- * (within a factor of 2 for scenes with a net; snow-only scenes are overestimated up to
- * 10x); the accuracy study is to calibrate them. Its use is to rank designs and to
+ * (example: 62 s measured, 59 s estimated; the small net cases within 30 %; snow-only
+ * columns run in less than the timer's 0.01 s resolution, so their constant is the
+ * least certain); the accuracy study is to calibrate them. Its use is to rank designs and to
  * refuse absurd ones, not to promise a wall time.
  */
 #define AV_COST_S_PER_UNIT 6.5e-7
-#define AV_COST_NET_FACTOR 35.0
+#define AV_COST_NET_FACTOR 12.0
 double av_design_cost_s(const av_scene *scene);
 
 /**
