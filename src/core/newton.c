@@ -169,6 +169,72 @@ static int newton_step(av_model *m, av_work *w, band *b, double lambda, double *
     return rc;
 }
 
+/* Potential of a face's shear over the step, 2 d A * integral of sigma from 0 to eps:
+ * exact for linear bonds (the trial stress is affine in the strain), and the trapezoid
+ * of the tangent otherwise, which is all a merit function needs. */
+static double face_potential(const av_model *m, const av_face *fc, double eps, double *sigma0,
+                             double *tangent) {
+    double sigma[2], t[2][2];
+    int nn = fc->kind == AV_FACE_UP || fc->kind == AV_FACE_GROUND;
+    double d12 = nn ? fc->d12 : eps, d13 = nn ? eps : fc->d13;
+    av_point_trial(&m->laws[fc->law], &fc->pt, d12, d13, m->dt, sigma, t);
+    double k = t[nn][nn], s0 = sigma[nn] - k * eps;
+    *sigma0 = s0;
+    *tangent = k;
+    return 2.0 * fc->dist_m * fc->area_m2 * (s0 * eps + 0.5 * k * eps * eps);
+}
+
+/* Potential energy of the trial (the last residual's state): gravity, shear faces, the
+ * ground with Coulomb friction (the convex envelope of stick and slip), and the wires.
+ * Its gradient is minus the residual, so Newton steps along K^-1 r descend it. */
+static double potential(av_model *m) {
+    double e = 0.0;
+    for (int c = 0; c < m->n_cells; c++)
+        e -= m->cell_weight1[c] * m->du[c];
+    for (int i = 0; i < m->n_faces; i++) {
+        const av_face *fc = &m->faces[i];
+        double s0, k;
+        if (fc->kind == AV_FACE_UP) {
+            e += face_potential(m, fc, fc->d13, &s0, &k);
+        } else if (fc->kind == AV_FACE_SIDE || fc->kind == AV_FACE_WALL) {
+            e += face_potential(m, fc, fc->d12, &s0, &k);
+        } else if (!m->blocked[fc->a]) {
+            double es = m->du[fc->a] / (2.0 * fc->dist_m);
+            double stick = face_potential(m, fc, es, &s0, &k);
+            double cap = m->mu_ground * m->column_normal[fc->a / m->n3];
+            double ss = s0 + k * es;
+            if (fc->area_m2 * fabs(ss) <= cap || k <= 0.0) {
+                e += stick;
+            } else {
+                double target = (ss > 0 ? cap : -cap) / fc->area_m2, estar = (target - s0) / k;
+                double glide = m->du[fc->a] - 2.0 * fc->dist_m * estar;
+                e += 2.0 * fc->dist_m * fc->area_m2 * (s0 * estar + 0.5 * k * estar * estar) +
+                     cap * fabs(glide);
+            }
+        }
+    }
+    if (!m->has_net) return e;
+    const av_net *net = &m->net;
+    for (int j = 0; j < net->n_nodes; j++)
+        e -= net->mass_kg[j] * (m->g1 * m->dx[j][0] + m->g3 * m->dx[j][2]);
+    for (int w = 0; w < net->n_wires; w++) {
+        int a = net->wire[w][0], b = net->wire[w][1];
+        double l2 = 0.0;
+        for (int c = 0; c < 3; c++)
+            l2 += (m->xt[b][c] - m->xt[a][c]) * (m->xt[b][c] - m->xt[a][c]);
+        double stretch = sqrt(l2) - net->l0_m[w];
+        if (stretch > 0.0) e += 0.5 * net->es_n[w] / net->l0_m[w] * stretch * stretch;
+    }
+    return e;
+}
+
+static double dot(const double *a, const double *b, int n) {
+    double s = 0.0;
+    for (int i = 0; i < n; i++)
+        s += a[i] * b[i];
+    return s;
+}
+
 int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual) {
     int n = m->n_dof, rc = AV_OK;
     band b = {0};
@@ -184,7 +250,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
     rc = av_dof_residual(m, w->x, w->r, w->cell_f);
     if (rc != AV_OK) goto cleanup;
     double lambda = AV_NEWTON_LAMBDA0, target = tol * m->force_scale;
-    double rnorm = norm2(w->r, n);
+    double rnorm = norm2(w->r, n), p_now = potential(m);
     rc = AV_ENOCONV;
     for (long it = 0; it < AV_NEWTON_MAX_ITER; it++) {
         *max_residual = norm_max(w->r, n);
@@ -199,18 +265,27 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             break;
         }
         memcpy(x0, w->x, sizeof(double) * (size_t)n);
-        /* backtrack along the Newton direction: a slack or nearly straight rope makes the
-         * full step overshoot (its stiffness grows with its sag) */
-        double rnew = INFINITY;
-        for (int k = 0, tries = src == AV_OK ? AV_NEWTON_BACKTRACK : 0; k < tries; k++) {
+        /* backtrack along the Newton direction until the potential falls enough (Armijo):
+         * a slack or nearly straight rope makes the full step overshoot, its stiffness
+         * growing with its sag. Near the solution the potential's round-off hides the
+         * decrease, and a smaller residual is progress enough. */
+        double slope = src == AV_OK ? dot(step, w->r, n) : 0.0, rnew = INFINITY;
+        int accepted = 0;
+        for (int k = 0, tries = src == AV_OK && slope > 0.0 ? AV_NEWTON_BACKTRACK : 0; k < tries;
+             k++) {
             double alpha = ldexp(1.0, -k);
             for (int i = 0; i < n; i++)
                 w->x[i] = x0[i] + alpha * step[i];
             if (av_dof_residual(m, w->x, w->r, w->cell_f) != AV_OK) continue;
             rnew = norm2(w->r, n);
-            if (rnew < rnorm) break;
+            double pnew = potential(m);
+            if (pnew <= p_now - 1e-4 * alpha * slope || (k == 0 && rnew < 0.5 * rnorm)) {
+                accepted = 1;
+                p_now = pnew;
+                break;
+            }
         }
-        if (rnew < rnorm) {
+        if (accepted) {
             rnorm = rnew;
             lambda = fmax(lambda * 0.1, AV_NEWTON_LAMBDA0);
             continue;
@@ -218,6 +293,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         /* no progress: back to the last state, more regularisation */
         memcpy(w->x, x0, sizeof(double) * (size_t)n);
         av_dof_residual(m, w->x, w->r, w->cell_f);
+        p_now = potential(m);
         lambda *= 100.0;
         if (lambda > AV_NEWTON_LAMBDA_MAX) break;
     }

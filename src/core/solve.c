@@ -220,10 +220,10 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     record_history(r, m, 0.0);
     for (long k = 0; k < steps && rc == AV_OK; k++) {
         double dt = fmin(s->time_step_s, s->duration_s - t);
-        av_step_stats st;
+        av_step_stats st = {0};
         rc = dynamic ? av_dynamic_advance(m, w, &dyn, dt, &st, msg, sizeof msg)
                      : av_quasistatic_step(m, w, dt, &st, msg, sizeof msg);
-        r->numerics.iterations += st.iterations;
+        r->numerics.iterations += st.iterations + st.newton;
         if (st.max_residual > r->numerics.max_residual) r->numerics.max_residual = st.max_residual;
         if (rc != AV_OK) break;
         t += dt;
