@@ -3,6 +3,7 @@
 import http.client
 import json
 import socket
+import time
 
 from avanet_daemon import assert_error, load_design, variant
 
@@ -173,3 +174,32 @@ def test_422_cost_over_budget(serve):
     err = assert_error(d.submit(FAST), 422, "too_expensive")
     assert "budget" in err["message"] and "1e-09" in err["message"]
     assert f"{est:.3g}" in err["message"]
+
+
+def test_connections_beyond_the_per_address_limit_are_closed(serve):
+    d = serve()
+    held = [socket.create_connection(("127.0.0.1", d.port), timeout=10) for _ in range(64)]
+    try:
+        extra = socket.create_connection(("127.0.0.1", d.port), timeout=10)
+        try:
+            extra.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n")
+            try:
+                answer = extra.recv(4096)
+            except ConnectionResetError:
+                answer = b""
+            assert answer == b"", answer[:100]
+        finally:
+            extra.close()
+    finally:
+        for s in held:
+            s.close()
+    # Once the server has seen those close, the address may connect again.
+    deadline = time.monotonic() + 20
+    while True:
+        try:
+            assert d.get("/api/v1/health").status == 200
+            break
+        except (ConnectionError, http.client.RemoteDisconnected):
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.1)

@@ -1,8 +1,9 @@
 """Job lifecycle against the real daemon: submit, poll, result, cache, cancel, concurrency."""
 import concurrent.futures
 import json
+import time
 
-from avanet_daemon import (assert_error, cli_run, load_design, reordered, variant,
+from avanet_daemon import (REPO, assert_error, cli_run, load_design, reordered, variant,
                            without_wall_time)
 
 # A design that solves in a blink, a small net (under a second), and that net over a long
@@ -60,6 +61,12 @@ def test_cancel_running_job_frees_the_worker(serve):
     slow = d.submit(SLOW).json()
     job = d.wait(slow["job"], states=("running", "done", "failed"))
     assert job["status"] == "running", job
+    # The solver reports progress and an ETA through its hook.
+    deadline = time.monotonic() + 60
+    while job["progress"] == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+        job = d.job(slow["job"])
+    assert 0 < job["progress"] < 1 and job["eta_s"] is not None and job["eta_s"] >= 0, job
     r = d.request("DELETE", f"/api/v1/jobs/{slow['job']}")
     assert r.status == 202, r.body
     job = d.wait(slow["job"])
@@ -123,3 +130,15 @@ def test_job_listing_and_exports(serve):
     vtk = d.get(f"/api/v1/jobs/{sub['job']}/result?format=vtk")
     assert vtk.status == 200 and vtk.body.startswith(b"# vtk DataFile")
     assert_error(d.get(f"/api/v1/jobs/{sub['job']}/result?format=xml"), 400, "bad_query")
+
+
+def test_unstable_design_is_a_done_job_with_an_unstable_result(serve, tmp_path):
+    d = serve("--workers", "1")
+    design = json.loads((REPO / "cases" / "reference" / "glide_unstable.json").read_text())
+    sub = d.submit(design).json()
+    assert d.wait(sub["job"])["status"] == "done"
+    got = d.get(f"/api/v1/jobs/{sub['job']}/result").json()
+    assert got["status"] == "unstable" and got["messages"]
+    rc, cli = cli_run(design, tmp_path)
+    assert rc == 1
+    assert without_wall_time(got) == without_wall_time(cli)
