@@ -124,7 +124,10 @@ static void *worker_main(void *arg) {
     worker *w = arg;
     av_jobs *j = w->pool;
     av_cache *db = av_cache_thread(j->db_path);
-    if (!db) return NULL;
+    if (!db) {
+        fprintf(stderr, "avanet serve: a worker cannot open %s and stops\n", j->db_path);
+        return NULL;
+    }
     for (;;) {
         int64_t id = 0;
         pthread_mutex_lock(&j->lock);

@@ -6,6 +6,7 @@ pipe can never block it.
 """
 import copy
 import http.client
+import itertools
 import json
 import os
 import re
@@ -17,6 +18,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 BIN = os.environ.get("AVANET_BIN", str(REPO / "build" / "avanet"))
 DESIGNS = REPO / "tests" / "data" / "designs"
+
+_log_numbers = itertools.count(1)
 
 # Generous safety limits on waiting, not measurements.
 START_WAIT_S = 20
@@ -79,7 +82,7 @@ class Daemon:
     # -- life cycle ------------------------------------------------------------------
     def start(self):
         self.starts += 1
-        self.log_path = self.tmp / f"serve-{self.starts}.log"
+        self.log_path = self.tmp / f"serve-{next(_log_numbers)}.log"
         cmd = [BIN, "serve", "--listen", "127.0.0.1", "--port", "0", "--db", str(self.db),
                "--cases", str(self.cases)]
         cmd += ["--web", str(self.web) if self.web else str(self.tmp / "no-web")]
@@ -105,10 +108,13 @@ class Daemon:
             return self.proc.returncode if self.proc else None
         self.proc.send_signal(sig)
         try:
-            rc = self.proc.wait(timeout=wait_s)
+            return self.proc.wait(timeout=wait_s)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()  # never leave a daemon behind
+            self.proc.wait()
+            raise
         finally:
             self.log.close()
-        return rc
 
     def kill(self):
         self.proc.kill()

@@ -3,7 +3,7 @@ intact; SIGTERM puts a running job back in the queue and exits 0."""
 import signal
 import sqlite3
 
-from avanet_daemon import Daemon, load_design, variant
+from avanet_daemon import load_design, variant
 
 FAST = load_design("column")
 NET = load_design("two_span")
@@ -18,24 +18,22 @@ def integrity(db):
         con.close()
 
 
-def test_kill_9_while_jobs_run_then_restart(tmp_path):
-    d = Daemon(tmp_path, "--workers", "1").start()
+def test_kill_9_while_jobs_run_then_restart(serve, tmp_path):
+    d = serve("--workers", "1")
     ids = [d.submit(variant(MEDIUM, density=250 + 10 * i)).json()["job"] for i in range(4)]
     assert d.wait(ids[0], states=("running", "done"))["status"] == "running"
     d.kill()  # SIGKILL: no cleanup at all
-    again = Daemon(tmp_path, "--workers", "2").start()
-    try:
-        assert "queued from an earlier run" in again.log_text()
-        for i in ids:
-            assert again.wait(i)["status"] == "done", i
-            assert again.get(f"/api/v1/jobs/{i}/result").status == 200
-    finally:
-        assert again.stop() == 0
+    again = serve("--workers", "2")  # same temporary directory, so the same database
+    assert "queued from an earlier run" in again.log_text()
+    for i in ids:
+        assert again.wait(i)["status"] == "done", i
+        assert again.get(f"/api/v1/jobs/{i}/result").status == 200
+    assert again.stop() == 0
     assert integrity(tmp_path / "avanet.db") == "ok"
 
 
-def test_sigterm_requeues_running_job_and_exits_0(tmp_path):
-    d = Daemon(tmp_path, "--workers", "1").start()
+def test_sigterm_requeues_running_job_and_exits_0(serve, tmp_path):
+    d = serve("--workers", "1")
     slow = variant(NET, duration_s=NET["simulation"]["duration_s"] * 200, name="slow")
     job = d.submit(slow).json()["job"]
     assert d.wait(job, states=("running", "done"))["status"] == "running"
@@ -50,7 +48,7 @@ def test_sigterm_requeues_running_job_and_exits_0(tmp_path):
     assert not wal.exists() or wal.stat().st_size == 0
     assert integrity(tmp_path / "avanet.db") == "ok"
     # Started again, the job is taken up (and can be cancelled).
-    again = Daemon(tmp_path, "--workers", "1").start()
+    again = serve("--workers", "1")
     assert again.wait(job, states=("running", "done"))["status"] in ("running", "done")
     again.request("DELETE", f"/api/v1/jobs/{job}")
     assert again.wait(job)["status"] in ("cancelled", "done")
