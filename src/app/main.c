@@ -14,7 +14,8 @@ static int usage(FILE *out) {
           "  avanet validate DESIGN.json\n"
           "  avanet material RVE.json\n"
           "  avanet serve [--listen 127.0.0.1] [--port 8080] [--db avanet.db] [--web web]"
-          " [--workers N] [--token-file F]\n"
+          " [--workers N]\n"
+          "                [--token-file F] [--budget-s S] [--queue N] [--cases DIR]\n"
           "  avanet version\n",
           out);
     return out == stdout ? AV_EXIT_OK : AV_EXIT_INPUT;
