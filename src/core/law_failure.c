@@ -63,8 +63,8 @@ static int round_viscous(const av_law *law, av_point *p, double d12, double d13,
         if (p->lambda && !p->lambda[i]) continue;
         double dsdb, b = p->sig[i] + k * loc * av_dir_strain(q->dir[i], d12, d13);
         if (b < sf) continue;
-        double s =
-            av_bond_backward_euler(b, k * dt_s, law->ice.viscosity_pa_s, law->ice.exponent, &dsdb);
+        double s = av_bond_backward_euler(b, k * dt_s, law->ice.viscosity_pa_s, law->ice.exponent,
+                                          p->sig[i], &dsdb);
         if (s < sf) continue;
         if (!flag) {
             flag = calloc((size_t)q->n, 1);
@@ -89,7 +89,10 @@ int av_point_break(const av_law *law, av_point *p, double d12, double d13, doubl
     for (;;) {
         int n = av_law_linear(law) ? round_linear(law, p, d12, d13, dt_s)
                                    : round_viscous(law, p, d12, d13, dt_s);
-        if (n < 0) return n;
+        if (n < 0) {
+            av_point_refresh_bonds(law, p); /* keep phi and A in step with lambda */
+            return n;
+        }
         if (n == 0) break;
         total += n;
         av_point_refresh_bonds(law, p);

@@ -4,6 +4,13 @@
  * checks that involve several fields (poles and panels inside the width, the row layout,
  * condition (47) of the paper per layer, size limits), presets resolved, poles sorted.
  *
+ * Required: slope.angle_deg (0 < x < 90), slope.ground_friction_deg (0 <= x < 90),
+ * snowpack.length_m and width_m (0 < x <= 1000), snowpack.layers (1..32), and in a net
+ * mesh_m, sag_m (>= 0), contact_size_m, wire and perimeter {young_pa, area_m2}.
+ * Defaults: ground_class "III", sides "free", accuracy "standard", integrator
+ * "quasi-static", stencil "compact", mass_scaling 1, breaking_load_n none (no
+ * utilisation); cell_m, time_step_s, quadrature and tolerance from the preset.
+ *
  * Choices where the specs are silent:
  * - "structure": absent, null and {} all mean no structure.
  * - A pole occupies [x2 - width/2, x2 + width/2]; that interval must lie in [0, w] and
@@ -13,6 +20,8 @@
  * - "output_every_s" absent or null: every time step.
  * - "mass_scaling" is accepted only with the dynamic integrator.
  * - A preset time step longer than the duration is cut to the duration.
+ * - Condition (47) and the cell limit are checked on the grid the solver builds: rows
+ *   from avanet/cells.h, columns from av_scene_columns().
  */
 #include "avanet/design.h"
 
@@ -23,15 +32,26 @@
 #include "avanet/cells.h"
 #include "design_internal.h"
 
+/* From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error} */
 static const av_preset k_presets[3] = {
-    {0.20, 3600.0, 8, 6, 1e-4},
-    {0.10, 1800.0, 12, 8, 1e-6},
-    {0.05, 600.0, 16, 12, 1e-8},
+    {0.20, 3600.0, 8, 6, 1e-4, 0.05},
+    {0.10, 1800.0, 12, 8, 1e-6, 0.01},
+    {0.05, 600.0, 16, 12, 1e-8, 0.002},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {
     if ((int)accuracy < 0 || (int)accuracy > 2) accuracy = AV_ACCURACY_STANDARD;
     return &k_presets[accuracy];
+}
+
+double av_scene_expected_error(const av_scene *s) {
+    const av_preset *p = av_accuracy_preset(s->accuracy);
+    int same_step = s->time_step_s == p->time_step_s ||
+                    (s->time_step_s == s->duration_s && s->duration_s < p->time_step_s);
+    if (s->cell_m == p->cell_m && same_step && s->n_theta == p->n_theta && s->n_mu == p->n_mu &&
+        s->tolerance == p->tolerance)
+        return p->expected_error;
+    return -1.0;
 }
 
 const char *const av_sides_names[] = {"free", "blocked", "periodic", NULL};
@@ -540,7 +560,7 @@ static void check_net(const av_scene *s, av_errors *e, const parse_state *ps) {
 /* Condition (47) per layer and the cell count (DESIGN.md section 3, avanet/cells.h). */
 static void check_cells(const av_scene *s, av_errors *e, const parse_state *ps) {
     const char *cell_path = ps->cell_given ? "/simulation/cell_m" : "/simulation/accuracy";
-    int n2 = av_grid_columns(s->width_m, s->cell_m);
+    int n2 = av_scene_columns(s); /* the grid's own rule: one column when nothing varies */
     double w_e = s->width_m / n2;
     double rows = 0;
     for (int i = 0; i < s->n_layers; i++) {
@@ -595,13 +615,13 @@ cleanup:
 }
 
 double av_design_cost_s(const av_scene *s) {
-    int n2 = av_grid_columns(s->width_m, s->cell_m);
+    int n2 = av_scene_columns(s);
     double rows = 0;
     for (int i = 0; i < s->n_layers; i++)
         rows += av_layer_rows(s->layers[i].thickness_m, s->cell_m, av_rve_radius_m(&s->layers[i]));
-    double cells = rows * n2;
+    double size = rows * n2 + av_design_net_nodes(s);
     double steps = ceil(s->duration_s / s->time_step_s * (1 - 1e-12));
-    double dirs = (double)s->n_theta * s->n_mu;
-    double nodes = av_design_net_nodes(s);
-    return AV_COST_S_PER_UNIT * cells * steps * dirs * (1.0 + (cells > 0 ? nodes / cells : 0));
+    double digits = fmax(-log10(s->tolerance), 1.0);
+    return AV_COST_C * pow(size, AV_COST_P_SIZE) * pow(fmax(steps, 1.0), AV_COST_P_STEPS) *
+           pow(digits, AV_COST_P_TOL);
 }

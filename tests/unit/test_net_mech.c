@@ -2,7 +2,8 @@
  * test_net_mech.c — mechanics of the cable net relaxed with av_relax: the two-bar problem
  * against its exact large-displacement equilibrium (GSL root of the scalar equation),
  * Föppl–Hencky's clamped circular membrane against the six-neighbour lattice, tension
- * only, and the balance of wire forces, loads and reactions.
+ * only, a 3-D chain with a stiffness contrast of 1e6, the balance of wire forces, loads and
+ * reactions, and the stiffness bound against the tangent (finite differences).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -213,6 +214,61 @@ static void test_foppl_hencky_lattice(void **state) {
     av_net_release(&net);
 }
 
+/* ---- a hanging chain in 3-D with a stiffness contrast of 1e6 ---- */
+static void test_hanging_chain_stiffness_contrast(void **state) {
+    (void)state;
+    /* a chain of bars along a skew direction e, fixed at its first node, each free node
+     * pulled along e by p: bar j carries the loads of the nodes beyond it, (n - j) p, and
+     * stretches by that times l0 / ES; steel-like and soft bars alternate */
+    enum { N = 10 };
+    const double e[3] = {1.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0}, l0 = 0.5, p = 50.0;
+    av_net net;
+    net_alloc(&net, N + 1, N);
+    net.fixed[0] = 1;
+    for (int k = 0; k <= N; k++)
+        for (int c = 0; c < 3; c++)
+            net.x0[k][c] = k * l0 * e[c];
+    double(*load)[3] = calloc(N + 1, sizeof *load);
+    assert_non_null(load);
+    for (int j = 0; j < N; j++) {
+        add_wire(&net, j, j, j + 1, j % 2 ? 1.0e4 : 1.0e10);
+        for (int c = 0; c < 3; c++)
+            load[j + 1][c] = p * e[c];
+    }
+    double(*x)[3] = copy_x0(&net);
+    /* the residual of a 2e10 N/m bar is only known to ~1e-16 * 2e10 * 5 m: tol above it */
+    av_relax_opts o = {1e-5, p, 2000000, 1};
+    av_relax_stats st;
+    assert_int_equal(av_net_relax(&net, 0.0, (const double(*)[3])load, &o, x, &st), AV_OK);
+    /* Error bounds from the residual left (at most tol p per component, sqrt(3) tol p per
+     * node): along e, bar j's tension is off by at most the residuals beyond it, over
+     * its E S / l0; across e, the chain is held by its geometric stiffness, at least
+     * p / l0 (the last bar). */
+    const double r_node = sqrt(3.0) * o.tol * o.force_scale;
+    double s_exact = 0.0, bound = 0.0, along = 0.0, across = 0.0;
+    int within = 1;
+    for (int j = 0; j < N; j++) {
+        s_exact += l0 * (1.0 + (N - j) * p / net.es_n[j]);
+        bound += (N - j) * r_node * l0 / net.es_n[j];
+        double d[3], dot = 0.0;
+        for (int c = 0; c < 3; c++) {
+            d[c] = x[j + 1][c] - s_exact * e[c];
+            dot += d[c] * e[c];
+        }
+        double ac = sqrt(fmax(0.0, d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - dot * dot));
+        within &= fabs(dot) <= bound && ac <= N * r_node / (p / l0);
+        along = fmax(along, fabs(dot));
+        across = fmax(across, ac);
+    }
+    printf("# hanging chain 1e6 contrast: %ld iterations, %ld peaks, error %.2e m along "
+           "(bound %.2e) and %.2e m across, of a %.4f m stretch\n",
+           st.iterations, st.energy_peaks, along, bound, across, s_exact - N * l0);
+    assert_true(within);
+    free(x);
+    free(load);
+    av_net_release(&net);
+}
+
 /* ---- tension only ---- */
 static void test_compressed_wire_carries_nothing(void **state) {
     (void)state;
@@ -313,6 +369,37 @@ static void test_force_balance_row_net(void **state) {
         assert_true(fabs(react[c] + applied[c]) <= n_free * o.tol * o.force_scale + 1e-9 * total);
     }
     assert_true(react[0] < -0.9 * total); /* the supports hold the push back */
+
+    /* the stiffness bound holds the tangent: |d f_ic / d x_jd| summed over the node's own
+     * and its neighbours' coordinates (a Gershgorin row) is at most 1 + sqrt 3 times k_ic,
+     * which keeps the fictitious step of 1 stable (relax.c); central differences */
+    double(*k)[3] = malloc((size_t)n * sizeof *k);
+    double(*fp)[3] = malloc((size_t)n * sizeof *fp), (*fm)[3] = malloc((size_t)n * sizeof *fm);
+    double(*row)[3] = calloc((size_t)n, sizeof *row);
+    assert_true(k && fp && fm && row);
+    av_net_stiffness(&net, (const double(*)[3])x, k);
+    for (int j = 0; j < n; j++) /* column j d: how every force moves with x_jd */
+        for (int d = 0; d < 3; d++) {
+            double h = 1e-7, keep = x[j][d];
+            x[j][d] = keep + h;
+            av_net_forces(&net, psi, (const double(*)[3])x, fp, NULL);
+            x[j][d] = keep - h;
+            av_net_forces(&net, psi, (const double(*)[3])x, fm, NULL);
+            x[j][d] = keep;
+            for (int i = 0; i < n; i++)
+                for (int c = 0; c < 3; c++)
+                    row[i][c] += fabs(fp[i][c] - fm[i][c]) / (2.0 * h);
+        }
+    double worst = 0.0;
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++)
+            if (!net.fixed[i]) worst = fmax(worst, row[i][c] / k[i][c]);
+    printf("# stiffness bound: largest Gershgorin row / k = %.3f (stable below 4)\n", worst);
+    assert_true(worst > 0.5 && worst <= 1.0 + sqrt(3.0) + 1e-6);
+    free(k);
+    free(fp);
+    free(fm);
+    free(row);
     free(x);
     free(t);
     free(f);
@@ -325,6 +412,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_two_bar_large_displacement),
         cmocka_unit_test(test_foppl_hencky_lattice),
+        cmocka_unit_test(test_hanging_chain_stiffness_contrast),
         cmocka_unit_test(test_compressed_wire_carries_nothing),
         cmocka_unit_test(test_force_balance_row_net),
     };
