@@ -1,9 +1,12 @@
 """Crash and shutdown: kill -9 while jobs run, restart, every job finishes and the database is
 intact; SIGTERM puts a running job back in the queue and exits 0."""
+import http.client
+import json
 import signal
 import sqlite3
+import time
 
-from avanet_daemon import load_design, variant
+from avanet_daemon import REPO, load_design, variant
 
 FAST = load_design("column")
 NET = load_design("two_span")
@@ -53,3 +56,33 @@ def test_sigterm_requeues_running_job_and_exits_0(serve, tmp_path):
     again.request("DELETE", f"/api/v1/jobs/{job}")
     assert again.wait(job)["status"] in ("cancelled", "done")
     assert again.stop(signal.SIGINT) == 0
+
+
+def test_503_on_open_connections_while_shutting_down(serve, tmp_path):
+    # The full example takes seconds per creep step, so the service stays in its shutdown
+    # (waiting for the solve to reach its next step) long enough to be asked.
+    example = json.loads((REPO / "cases" / "example.json").read_text())
+    d = serve("--workers", "1")
+    job = d.submit(example).json()["job"]
+    assert d.wait(job, states=("running", "done"))["status"] == "running"
+    conn = http.client.HTTPConnection("127.0.0.1", d.port, timeout=30)
+    conn.request("GET", "/api/v1/health")
+    first = conn.getresponse()
+    first.read()
+    assert first.status == 200
+    d.proc.send_signal(signal.SIGTERM)
+    deadline = time.monotonic() + 10
+    while True:  # the signal is taken by the daemon asynchronously
+        conn.request("GET", f"/api/v1/jobs/{job}")
+        r = conn.getresponse()
+        body = json.loads(r.read())
+        if r.status == 503 or time.monotonic() > deadline:
+            break
+        time.sleep(0.01)
+    assert r.status == 503, body
+    assert body["error"]["code"] == "shutting_down"
+    conn.close()
+    assert d.stop() == 0
+    con = sqlite3.connect(tmp_path / "avanet.db")
+    assert con.execute("SELECT state FROM jobs WHERE id = ?", (job,)).fetchone()[0] == "queued"
+    con.close()
