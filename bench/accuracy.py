@@ -80,7 +80,7 @@ TARGETS = {"draft": 0.05, "standard": 0.01, "fine": 0.002}
 
 # A sweep stops refining once the next level would take longer than this (the finest cell
 # level grows about 5x per halving).
-MAX_RUN_S = float(os.environ.get("AVANET_BENCH_MAX_RUN_S", "40"))
+MAX_RUN_S = float(os.environ.get("AVANET_BENCH_MAX_RUN_S", "30"))
 # Relative changes below this are equilibrium-tolerance noise, not convergence.
 NOISE = 1e-6
 
@@ -110,8 +110,9 @@ def figures_of(result):
     return f
 
 
-def run(binary, design, sim):
-    """Run one design with the simulation keys of sim overriding it. Returns a record."""
+def run(binary, design, sim, timeout=None):
+    """Run one design with the simulation keys of sim overriding it. Returns a record, or
+    None when the run took longer than timeout seconds (it is then stopped)."""
     d = json.loads(json.dumps(design))
     d.setdefault("simulation", {}).update(sim)
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
@@ -119,7 +120,11 @@ def run(binary, design, sim):
         path = fh.name
     try:
         t0 = time.monotonic()
-        out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True, text=True)
+        try:
+            out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True,
+                                 text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return None
         process_s = time.monotonic() - t0
     finally:
         os.unlink(path)
@@ -141,6 +146,7 @@ def run(binary, design, sim):
         "time_step_s": n["time_step_s"],
         "quadrature": n["quadrature"],
         "tolerance": float(n.get("tolerance") or sim.get("tolerance") or "nan"),
+        "cell_m": n.get("cell_m", sim.get("cell_m")),
         "expected_error": n.get("expected_error"),
         "effects": r.get("effects") or [],
     }
@@ -189,12 +195,19 @@ def sweep_scene(binary, design, knobs=KNOBS, base=BASE, max_run_s=MAX_RUN_S, log
             if v == base[knob]:
                 rec = base_rec
             else:
-                if recs and recs[-1]["wall_s"] * 6.0 > max_run_s and knob_h(knob, v) < knob_h(
-                        knob, base[knob]):
-                    break  # finer than the base and too long: the sweep stops here
+                if len(recs) >= 2 and knob_h(knob, v) < knob_h(knob, base[knob]):
+                    # the next level's time, extrapolated from the growth of the last two
+                    grow = max(recs[-1]["wall_s"] / max(recs[-2]["wall_s"], 1e-4), 2.0)
+                    if recs[-1]["wall_s"] * grow > max_run_s:
+                        break  # finer than the base and too long: the sweep stops here
                 sim = dict(base)
                 sim[knob] = v
-                rec = run(binary, design, sim)
+                rec = run(binary, design, sim, timeout=2.0 * max_run_s)
+                if rec is None:
+                    if log:
+                        log("  %-11s %-9s stopped after %.0f s" % (knob, fmt_value(knob, v),
+                                                                 2.0 * max_run_s))
+                    break
             rec = dict(rec, knob=knob, value=v)
             recs.append(rec)
             if log:
@@ -322,7 +335,7 @@ PROFILE_GROUPS = [
                       "e_exp.c", "w_exp.c", "s_expm1-fma.c", "e_pow.c", "w_pow.c")),
     ("snow grid", ("snow.c", "grid.c", "friction.c", "poles.c", "cells.c")),
     ("net and contact", ("net.c", "net_mesh.c", "contact.c")),
-    ("equilibrium iteration", ("relax.c", "dof.c", "quasistatic.c", "solve.c", "dynamic.c",
+    ("equilibrium iteration", ("relax.c", "newton.c", "dof.c", "quasistatic.c", "solve.c", "dynamic.c",
                                "scene.c")),
 ]
 
@@ -629,7 +642,9 @@ def write_web(path, scenes):
             if rec["error"] is not None:
                 worst = max(worst, rec["error"])
         any_rec = next(s["presets"][p] for s in scenes)
-        doc["presets"][p] = {"expected_error": worst, "quadrature": any_rec["quadrature"],
+        doc["presets"][p] = {"cell_m": any_rec["cell_m"], "time_step_s": any_rec["time_step_s"],
+                             "quadrature": any_rec["quadrature"],
+                             "tolerance": any_rec["tolerance"], "expected_error": worst,
                              "scenes": per}
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     with open(path, "w") as fh:

@@ -108,6 +108,7 @@ static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_res
     put_num(w, o, "max_residual", r->numerics.max_residual, "/numerics");
     put_num(w, o, "wall_s", r->numerics.wall_s, "/numerics");
     if (s) {
+        put_num(w, o, "cell_m", s->cell_m, "/numerics");
         put_num(w, o, "tolerance", s->tolerance, "/numerics");
         double expected = av_scene_expected_error(s);
         if (expected >= 0)

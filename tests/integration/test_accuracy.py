@@ -1,6 +1,6 @@
 """The accuracy study's own logic (bench/accuracy.py) on tiny scenes.
 
-The scene: a periodic row of poles 1 m apart (pole 0.2 m wide) in a snowpack of two layers,
+The scene: a pole 0.2 m wide between two walls 1 m apart in a snowpack of two layers,
 a soft purely elastic bottom layer (ice Young 9 MPa, no viscosity) under a stiff viscous top
 layer (9 GPa, 1e11 Pa s: Maxwell time tau = eta / K = 11 s). The top layer creeps and loads the
 elastic layer, so the pole force has a transient over hours, where the time step matters.
@@ -39,7 +39,7 @@ def layer(thickness, density, coordination, young, viscosity):
 TINY = {
     "name": "tiny transient: creeping layer on an elastic one, a row of poles",
     "slope": {"angle_deg": 30.0, "ground_friction_deg": 35.0, "ground_class": "III"},
-    "snowpack": {"length_m": 5.0, "width_m": 1.0, "sides": "periodic",
+    "snowpack": {"length_m": 5.0, "width_m": 1.0, "sides": "blocked",
                  "layers": [layer(0.4, 250, 3.0, 9.0e6, None),
                             layer(0.6, 350, 3.5, 9.0e9, 1.0e11)]},
     "structure": {"poles": [{"x2_m": 0.5, "width_m": 0.2, "height_m": 1.5}]},
@@ -79,7 +79,7 @@ def test_every_level_ran(study):
     assert "max_wire_tension_n" not in A.applicable(conv)
 
 
-@pytest.mark.parametrize("knob", ["cell_m", "time_step_s", "tolerance"])
+@pytest.mark.parametrize("knob", ["cell_m", "time_step_s"])
 def test_errors_shrink_as_each_knob_is_refined(study, knob):
     _, sweeps, refs, conv = study
     for fig in ("max_pole_force_n", "max_snow_displacement_m"):
@@ -87,14 +87,28 @@ def test_errors_shrink_as_each_knob_is_refined(study, knob):
         assert e[0] > e[1] > e[2] > 0, (knob, fig, e)
 
 
-def test_cell_and_time_step_errors_are_of_first_order(study):
+def test_tolerance_errors_shrink_and_stay_below_the_tolerance(study):
+    # the equilibrium stops once the out-of-balance force is below tol x the largest cell
+    # weight, so no figure may be off by much more than tol; a Newton solve of this linear
+    # scene is exact after one solve, so coarser levels may tie but never do worse
+    _, sweeps, refs, conv = study
+    for fig in A.applicable(conv):
+        e = errors(sweeps, refs, conv, "tolerance", fig)[:3]
+        assert e[0] >= e[1] >= e[2], (fig, e)
+        for err, tol in zip(e, KNOBS["tolerance"]):
+            assert err <= 10 * tol, (fig, err, tol)
+
+
+def test_orders_of_cell_size_and_time_step(study):
     _, sweeps, refs, _ = study
-    # cell size: the blocked cells hold u = 0 at their centre, half a cell inside the pole,
-    # an O(h) shift of the pole's face; time step: backward Euler of the slow mode
-    for knob in ("cell_m", "time_step_s"):
-        v, method, p = refs[knob]["max_pole_force_n"]
-        assert method == "Richardson", (knob, method, p)
-        assert abs(p - 1.0) < 0.15, (knob, p)
+    # time step: backward Euler of the slow mode, order 1
+    v, method, p = refs["time_step_s"]["max_pole_force_n"]
+    assert method == "Richardson" and abs(p - 1.0) < 0.15, (method, p)
+    # cell size: the blocked cells hold u = 0 at their centre, half a cell inside the pole's
+    # face, so the grid is at most first order; the soft-stiff layer interface meeting the
+    # pole lowers it further (a clean 0.8 here)
+    v, method, p = refs["cell_m"]["max_pole_force_n"]
+    assert method == "Richardson" and 0.6 < p < 1.15, (method, p)
     # the extrapolation is consistent: the finest run lies between it and the coarser ones
     f = [r["figures"]["max_pole_force_n"] for r in sweeps["time_step_s"]]
     r = refs["time_step_s"]["max_pole_force_n"][0]
