@@ -1,7 +1,8 @@
 # mk/reliability.mk — sanitizers, fuzzing and load (tests/fuzz, tests/load, scripts/).
 #
 #   make test-sanitize          unit + integration suites under ASan+UBSan, the daemon's
-#                               integration tests under TSan, `avanet run` under valgrind
+#                               integration tests under TSan, `avanet run` on two reference
+#                               cases under valgrind
 #   make fuzz FUZZ_SECONDS=N    each libFuzzer target for N s (default 60) on its corpus
 #   make fuzz-regress           each target once over its corpus (crash inputs included)
 #   make load                   200 connections for 60 s against a fresh daemon (wrk)

@@ -3,7 +3,7 @@
 # Usage: scripts/sanitize.sh asan|tsan|valgrind BUILD_DIR
 #   asan      the unit binaries and the integration suite, built with ASan+UBSan
 #   tsan      the integration suite (the daemon's threads), built with TSan
-#   valgrind  `avanet run` on a reference case under memcheck (a plain build)
+#   valgrind  `avanet run` on two reference cases under memcheck (a plain build)
 # Sanitizer reports go to files in BUILD_DIR/san-reports (a daemon's stderr is a test's
 # log file, and a report there could go unseen); any report file fails the run.
 set -u
@@ -34,8 +34,11 @@ tsan)
     ;;
 valgrind)
     out="$reports/result.json"
-    valgrind --error-exitcode=1 --leak-check=full --log-file="$reports/valgrind.%p" \
-        "$build/avanet" run cases/reference/poles_only.json -o "$out" --quiet || status=1
+    # Poles only, then a net (the net's mesh, contact and wire code).
+    for case in poles_only two_span; do
+        valgrind --error-exitcode=1 --leak-check=full --log-file="$reports/valgrind.%p" \
+            "$build/avanet" run "cases/reference/$case.json" -o "$out" --quiet || status=1
+    done
     # A clean run leaves its log with "ERROR SUMMARY: 0 errors"; keep only bad logs.
     for f in "$reports"/valgrind.*; do
         grep -q "ERROR SUMMARY: 0 errors" "$f" && rm -f "$f"

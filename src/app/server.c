@@ -177,8 +177,11 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 int av_server_start(av_server *s, char *err, int errlen) {
     struct sockaddr_storage addr;
     memset(&addr, 0, sizeof addr);
+    /* poll(), not epoll: with libmicrohttpd 0.9.75's edge-triggered epoll and a thread pool,
+     * keep-alive connections under load (200 clients) were left with a request unread until
+     * the idle timeout closed them (tests/integration/test_many_connections.py). */
     unsigned flags =
-        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_USE_ERROR_LOG | MHD_USE_ITC;
+        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_POLL | MHD_USE_ERROR_LOG | MHD_USE_ITC;
     struct sockaddr_in *a4 = (struct sockaddr_in *)&addr;
     struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)&addr;
     if (inet_pton(AF_INET, s->cfg.listen, &a4->sin_addr) == 1) {
