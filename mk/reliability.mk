@@ -5,7 +5,8 @@
 #                               cases under valgrind
 #   make fuzz FUZZ_SECONDS=N    each libFuzzer target for N s (default 60) on its corpus
 #   make fuzz-regress           each target once over its corpus (crash inputs included)
-#   make load                   200 connections for 60 s against a fresh daemon (wrk)
+#   make load                   200 connections for 60 s against a fresh daemon
+#                               (tests/load/load.py; not part of make test)
 #
 # Each sanitizer has its own build tree, so the objects of one never mix with another's.
 
