@@ -3,11 +3,50 @@
  * DESIGN.md section 3): every cell whose centre lies within the pole's width (at least
  * the one column under the pole's axis) and below its height has u = 0; the reaction on
  * those cells is the snow pressure on the pole.
+ *
+ * The no-slip condition sits on the pole's faces themselves, as it does on the ground and
+ * on blocked sides (grid.c): a face between a blocked cell and a free one takes as its
+ * distance the free cell's distance to the pole's side (or top) instead of the distance
+ * between the two cell centres. Without it the snow would see the pole one cell narrower
+ * and half a cell lower than it is (a pole one cell wide as a line), an error of the
+ * first order in the cell size on the pole force. The distance is kept between a quarter
+ * and the whole of the centre distance: a pole's side just beside a free cell's centre
+ * must not make that face arbitrarily stiff.
  */
 #include <math.h>
 #include <stdio.h>
 
 #include "model.h"
+
+/* Centre distance scaled to the free cell's distance to the pole's side, within bounds. */
+static double to_pole(double dist, double free_gap, double centre_gap) {
+    double d = dist * free_gap / centre_gap;
+    return fmin(dist, fmax(0.25 * dist, d));
+}
+
+/* Faces between a blocked cell of pole p and a free neighbour: the distance to the pole. */
+static void pole_faces(av_model *m) {
+    const av_scene *s = m->scene;
+    for (int i = 0; i < m->n_faces; i++) {
+        av_face *f = &m->faces[i];
+        if (f->kind != AV_FACE_SIDE && f->kind != AV_FACE_UP) continue;
+        int pa = m->cell_pole[f->a], pb = m->cell_pole[f->b];
+        if ((pa >= 0) == (pb >= 0)) continue;
+        int blocked = pa >= 0 ? f->a : f->b, open = pa >= 0 ? f->b : f->a;
+        const av_pole *pole = &s->poles[pa >= 0 ? pa : pb];
+        if (f->kind == AV_FACE_UP) {
+            /* only the top of a pole has a free cell above a blocked one */
+            double zb = av_cell_x3(m, blocked), zo = av_cell_x3(m, open);
+            f->dist_m = to_pole(f->dist_m, zo - pole->height_m, zo - zb);
+            continue;
+        }
+        /* side: +1 when the open cell is the right-hand one (periodic wrap included) */
+        double dir = open == f->b ? 1.0 : -1.0;
+        double xb = av_cell_x2(m, blocked);
+        double edge = dir * (pole->x2_m - xb) + 0.5 * pole->width_m; /* from xb to the side */
+        f->dist_m = to_pole(f->dist_m, m->w_e - edge, m->w_e);
+    }
+}
 
 int av_poles_block(av_model *m, char *msg, size_t msg_len) {
     const av_scene *s = m->scene;
@@ -33,5 +72,6 @@ int av_poles_block(av_model *m, char *msg, size_t msg_len) {
             }
         }
     }
+    pole_faces(m);
     return AV_OK;
 }

@@ -244,12 +244,19 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
         r->numerics.time_step_s = dyn.dt;
         av_dynamic_release(&dyn);
     }
-    if (rc == AV_EUNSTABLE || rc == AV_ENOCONV) {
+    /* An iteration cap says nothing about the scene, only that the solver stopped: the
+     * run failed, whatever the residual it stopped at, and the message says which cap.
+     * Only a motion without bound is evidence that no equilibrium exists. */
+    if (rc == AV_EUNSTABLE) {
         char why[AV_MESSAGE_LEN];
         unstable_reason(m, msg, why, sizeof why);
-        r->status = rc == AV_EUNSTABLE || r->numerics.max_residual > 1e-2 ? AV_STATUS_UNSTABLE
-                                                                          : AV_STATUS_FAILED;
-        add_message(r, r->status == AV_STATUS_UNSTABLE ? why : msg);
+        r->status = AV_STATUS_UNSTABLE;
+        add_message(r, why);
+        return AV_OK;
+    }
+    if (rc == AV_ENOCONV) {
+        r->status = AV_STATUS_FAILED;
+        add_message(r, msg);
         return AV_OK;
     }
     return rc;
