@@ -20,7 +20,7 @@
 
 #include "model.h"
 
-#define AV_NEWTON_MAX_ITER 40
+#define AV_NEWTON_MAX_ITER 200
 #define AV_NEWTON_LAMBDA0 1e-8
 #define AV_NEWTON_LAMBDA_MAX 1e3
 #define AV_NEWTON_BACKTRACK 12
