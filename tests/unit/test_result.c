@@ -147,7 +147,7 @@ static void test_exact_keys(void **state) {
     assert_string_equal(cJSON_GetObjectItem(eff, "name")->valuestring, "net");
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
     KEYS(num, "cells", "faces", "quadrature", "time_step_s", "steps", "iterations", "max_residual",
-         "wall_s", "tolerance", "expected_error");
+         "wall_s", "cell_m", "tolerance", "expected_error");
     assert_int_equal(cJSON_GetArrayItem(cJSON_GetObjectItem(num, "cells"), 1)->valueint, 3);
     assert_int_equal(cJSON_GetArrayItem(cJSON_GetObjectItem(num, "quadrature"), 0)->valueint, 8);
     assert_true(num_at(num, "iterations") == 1234);
@@ -207,7 +207,7 @@ static void test_dynamic_has_mass_scaling(void **state) {
     cJSON *j = av_result_to_json(&s, &r, NULL);
     assert_non_null(j);
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
-    assert_int_equal(cJSON_GetArraySize(num), 11);
+    assert_int_equal(cJSON_GetArraySize(num), 12);
     assert_true(num_at(num, "mass_scaling") == 25);
     assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "design_sha256")));
     /* no net in this scene: no breaking load, so no utilisation at all */
