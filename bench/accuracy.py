@@ -6,10 +6,10 @@ Usage: bench/accuracy.py BUILD/avanet [--out bench] [--web web/accuracy.json] [C
 For every scene (default: cases/reference/*.json) the bench sweeps one numerical knob at a
 time around a fixed base (cell size, time step, quadrature [n_theta, n_mu], equilibrium
 tolerance), runs the three presets, and writes:
-  bench/accuracy.md   tables: each run's error on each headline figure and its wall time,
+  bench/accuracy.md   tables: each run's error on each headline figure and its time,
                       the converged references, observed orders, presets, cost model,
                       performance (cost exponent, time per effect, profile shares);
-  bench/accuracy.svg  error against wall time, log-log, one panel per scene, one curve per
+  bench/accuracy.svg  error against time (one core), log-log, one panel per scene, one curve per
                       knob, the presets marked;
   bench/accuracy.json every run, for re-analysis;
   web/accuracy.json   the per-preset measured error and time, for the web page.
@@ -22,7 +22,10 @@ R = f_base + sum_k (R_k - f_base) (errors of independent knobs add at first orde
 preset's error is |f - R| / |R|, all knobs together. A figure that is zero in the converged
 reference (no net, no pole, ...) has no relative error and is left out.
 
-The wall time is the solver's own (numerics.wall_s), without process start and JSON I/O.
+Time. The machine is shared, so wall clock swings by 2x under other people's load; the bench
+measures each run's CPU time (user + system of the avanet process, one core: the solver is
+single-threaded, so on an idle machine it is the wall time) and uses it for the plot, the
+cost fit and the exponents. The solver's own wall clock (numerics.wall_s) is kept too.
 Standard library only; the runs are sequential so that their times do not disturb each
 other.
 """
@@ -30,6 +33,7 @@ import glob
 import json
 import math
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -75,6 +79,11 @@ KNOB_COLOUR = {
     "quadrature": "#2ca02c",
     "tolerance": "#9467bd",
 }
+# Orders a knob has by construction, used where the observed one is not clean: the grid is
+# first order next to a pole (its u = 0 sits at the blocked cell's centre, half a cell inside
+# the pole's face) and the time integration is backward Euler of the slow mode once
+# dt >> eta/K (tests/integration/test_accuracy.py checks both on a tiny scene).
+ASSUMED_ORDER = {"cell_m": 1.0, "time_step_s": 1.0}
 PRESETS = ["draft", "standard", "fine"]
 TARGETS = {"draft": 0.05, "standard": 0.01, "fine": 0.002}
 
@@ -110,6 +119,12 @@ def figures_of(result):
     return f
 
 
+def periodic_structure(design):
+    """1 when the scene has periodic sides and a structure: its equilibrium couples the
+    first and last columns, and the cost grows faster with the cells (see the cost model)."""
+    return int(design["snowpack"].get("sides") == "periodic" and bool(design.get("structure")))
+
+
 def run(binary, design, sim, timeout=None):
     """Run one design with the simulation keys of sim overriding it. Returns a record, or
     None when the run took longer than timeout seconds (it is then stopped)."""
@@ -120,12 +135,15 @@ def run(binary, design, sim, timeout=None):
         path = fh.name
     try:
         t0 = time.monotonic()
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         try:
             out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True,
                                  text=True, timeout=timeout)
         except subprocess.TimeoutExpired:
             return None
         process_s = time.monotonic() - t0
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu_s = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
     finally:
         os.unlink(path)
     if out.returncode not in (0, 1):
@@ -138,6 +156,8 @@ def run(binary, design, sim, timeout=None):
         "figures": figures_of(r),
         "wall_s": float(n["wall_s"]),
         "process_s": process_s,
+        "cpu_s": cpu_s,
+        "periodic_structure": periodic_structure(d),
         "cells": n["cells"],
         "n_cells": n["cells"][0] * n["cells"][1],
         "net_nodes": len((r.get("net") or {}).get("nodes_m") or []),
@@ -163,20 +183,22 @@ def observed_order(f, h):
     return math.log(abs(d1) / abs(d2)) / math.log(h[0] / h[1])
 
 
-def knob_reference(f, h):
+def knob_reference(f, h, assumed_order=None):
     """Reference of one figure along one knob from its levels (coarse to fine).
-    Returns (value, method, order): Richardson where the two finest order estimates agree,
-    else the finest level."""
+    Returns (value, method, order): Richardson where the two finest order estimates agree
+    ("Richardson"); else, when the knob has a known order (assumed_order), Richardson at
+    that order from the two finest levels ("assumed"), so that the finest run still gets an
+    error estimate; else the finest level ("finest")."""
     n = len(f)
     if n >= 2 and abs(f[-1] - f[-2]) <= NOISE * max(abs(f[-1]), 1e-300):
         return f[-1], "flat", None
-    if n < 4:
-        p = observed_order(f[-3:], h[-3:]) if n == 3 else None
-        return f[-1], "finest", p
-    pa, pb = observed_order(f[-4:-1], h[-4:-1]), observed_order(f[-3:], h[-3:])
-    if pa is not None and pb is not None and 0.5 <= pb <= 4.0 and abs(pa - pb) <= 0.5:
-        ratio = h[-2] / h[-1]
+    pa = observed_order(f[-4:-1], h[-4:-1]) if n >= 4 else None
+    pb = observed_order(f[-3:], h[-3:]) if n >= 3 else None
+    ratio = h[-2] / h[-1]
+    if pa is not None and pb is not None and 0.5 <= pb <= 4.0 and abs(pa - pb) <= 0.25:
         return f[-1] + (f[-1] - f[-2]) / (ratio**pb - 1.0), "Richardson", pb
+    if assumed_order:
+        return f[-1] + (f[-1] - f[-2]) / (ratio**assumed_order - 1.0), "assumed", pb
     return f[-1], "finest", pb
 
 
@@ -197,13 +219,15 @@ def sweep_scene(binary, design, knobs=KNOBS, base=BASE, max_run_s=MAX_RUN_S, log
             else:
                 if len(recs) >= 2 and knob_h(knob, v) < knob_h(knob, base[knob]):
                     # the next level's time, extrapolated from the growth of the last two
-                    grow = max(recs[-1]["wall_s"] / max(recs[-2]["wall_s"], 1e-4), 2.0)
-                    if recs[-1]["wall_s"] * grow > max_run_s:
+                    grow = max(recs[-1]["cpu_s"] / max(recs[-2]["cpu_s"], 1e-4), 2.0)
+                    if recs[-1]["cpu_s"] * grow > max_run_s:
                         break  # finer than the base and too long: the sweep stops here
                 sim = dict(base)
                 sim[knob] = v
                 rec = run(binary, design, sim, timeout=2.0 * max_run_s)
                 if rec is None:
+                    if recs:
+                        recs[-1]["next_stopped"] = v
                     if log:
                         log("  %-11s %-9s stopped after %.0f s" % (knob, fmt_value(knob, v),
                                                                  2.0 * max_run_s))
@@ -212,7 +236,7 @@ def sweep_scene(binary, design, knobs=KNOBS, base=BASE, max_run_s=MAX_RUN_S, log
             recs.append(rec)
             if log:
                 log("  %-11s %-9s %-8s cells %5d  %8.3f s" % (knob, fmt_value(knob, v), rec[
-                    "status"], rec["n_cells"], rec["wall_s"]))
+                    "status"], rec["n_cells"], rec["cpu_s"]))
         sweeps[knob] = recs
     return base_rec, sweeps
 
@@ -227,7 +251,7 @@ def references(base_rec, sweeps):
         knob_refs[knob] = {}
         for fig, _, _ in FIGURES:
             vals = [r["figures"][fig] for r in recs]
-            ref = knob_reference(vals, h)
+            ref = knob_reference(vals, h, ASSUMED_ORDER.get(knob))
             knob_refs[knob][fig] = ref
             converged[fig] += ref[0] - base_rec["figures"][fig]
     return knob_refs, converged
@@ -254,7 +278,8 @@ def total_errors(rec, converged):
 def cost_features(rec):
     n = rec["n_cells"] + rec["net_nodes"]
     return [1.0, math.log(n), math.log(max(rec["steps"], 1)),
-            math.log(-math.log10(rec["tolerance"]))]
+            math.log(max(-math.log10(rec["tolerance"]), 1.0)),
+            rec["periodic_structure"] * math.log(n)]
 
 
 def solve_normal(rows, ys):
@@ -272,21 +297,32 @@ def solve_normal(rows, ys):
     return [b[i] / a[i][i] for i in range(m)]
 
 
-def fit_cost(records, min_wall_s=0.01):
-    pts = [r for r in records if r["status"] == "ok" and r["wall_s"] >= min_wall_s]
+def process_floor(records):
+    """CPU time of a run that does almost nothing (start, read, write): the median over runs
+    whose solver clock is below 2 ms."""
+    tiny = sorted(r["cpu_s"] for r in records if r["wall_s"] < 2e-3)
+    return tiny[len(tiny) // 2] if tiny else 0.0
+
+
+def fit_cost(records, min_s=0.1):
+    """Least-squares fit of the solver's CPU time (the run's CPU time less the process
+    floor) on the runs with at least min_s of solving."""
+    floor = process_floor(records)
+    pts = [r for r in records if r["status"] == "ok" and r["cpu_s"] - floor >= min_s]
     rows = [cost_features(r) for r in pts]
-    ys = [math.log(r["wall_s"]) for r in pts]
+    ys = [math.log(r["cpu_s"] - floor) for r in pts]
     coef = solve_normal(rows, ys)
     res = [y - sum(c * x for c, x in zip(coef, row)) for row, y in zip(rows, ys)]
     rms = math.sqrt(sum(e * e for e in res) / len(res))
     return {"c": math.exp(coef[0]), "p_size": coef[1], "p_steps": coef[2], "p_tol": coef[3],
-            "rms_log": rms, "points": len(pts),
+            "p_periodic": coef[4], "rms_log": rms, "points": len(pts), "floor_s": floor,
             "max_ratio": math.exp(max(abs(e) for e in res))}
 
 
 def predict_cost(fit, rec):
     x = cost_features(rec)
-    return fit["c"] * math.exp(fit["p_size"] * x[1] + fit["p_steps"] * x[2] + fit["p_tol"] * x[3])
+    return fit["c"] * math.exp(fit["p_size"] * x[1] + fit["p_steps"] * x[2] + fit["p_tol"] * x[3] +
+                               fit["p_periodic"] * x[4])
 
 
 def fit_power(xs, ys):
@@ -417,7 +453,7 @@ def svg_panel(out, x0, y0, w, h, title, curves, marks):
                    (x0 + ml, y, x0 + ml + pw, y))
         out.append('<text x="%.1f" y="%.1f" font-size="9" text-anchor="end">1e%d</text>' %
                    (x0 + ml - 3, y + 3, e))
-    out.append('<text x="%.1f" y="%.1f" font-size="9" text-anchor="middle">wall time (s)</text>'
+    out.append('<text x="%.1f" y="%.1f" font-size="9" text-anchor="middle">time, one core (s)</text>'
                % (x0 + ml + pw / 2, y0 + h - 4))
     out.append('<text x="%.1f" y="%.1f" font-size="9" transform="rotate(-90 %.1f %.1f)" '
                'text-anchor="middle">relative error</text>' %
@@ -452,10 +488,10 @@ def write_svg(path, scenes, floor=1e-9):
     for i, s in enumerate(panels):
         curves = []
         for knob, recs in s["sweeps"].items():
-            c = [(r["wall_s"], max(max(r["knob_err"].values()), floor)) for r in recs
+            c = [(r["cpu_s"], max(max(r["knob_err"].values()), floor)) for r in recs
                  if r["status"] == "ok"]
-            curves.append((KNOB_LABEL[knob], KNOB_COLOUR[knob], sorted(c)))
-        marks = [(p[0].upper(), s["presets"][p]["wall_s"], max(s["presets"][p]["error"], floor))
+            curves.append((KNOB_LABEL[knob], KNOB_COLOUR[knob], c))  # coarse to fine
+        marks = [(p[0].upper(), s["presets"][p]["cpu_s"], max(s["presets"][p]["error"], floor))
                  for p in PRESETS if s["presets"].get(p) and s["presets"][p]["error"] is not None]
         svg_panel(out, (i % cols) * pw, (i // cols) * ph, pw, ph, s["name"], curves, marks)
     y = rows * ph + 20
@@ -527,7 +563,7 @@ def run_presets(binary, scenes, log, explicit=None):
             rec["status_ok"] = s["converged"] is not None or rec["status"] == s["base"]["status"]
             s["presets"][p] = rec
             log("  preset %-8s %-8s err %-8s %8.3f s" % (p, rec["status"], fmt_err(err),
-                                                         rec["wall_s"]))
+                                                         rec["cpu_s"]))
 
 
 def main(argv):
@@ -584,7 +620,7 @@ def main(argv):
             steps = math.ceil(s["design"]["simulation"]["duration_s"] / sim["time_step_s"] -
                               1e-9)
             rec = {"n_cells": ref["n_cells"], "net_nodes": ref["net_nodes"], "steps": steps,
-                   "tolerance": sim["tolerance"]}
+                   "tolerance": sim["tolerance"], "periodic_structure": ref["periodic_structure"]}
             total += predict_cost(fit, rec)
         return total
 
@@ -602,8 +638,9 @@ def main(argv):
         recs = [r for r in s["sweeps"]["cell_m"] if r["status"] == "ok"]
         if len(recs) >= 3:
             xs = [r["n_cells"] for r in recs]
-            p, _ = fit_power(xs, [r["wall_s"] for r in recs])
-            perf.append((s["name"], min(xs), max(xs), p))
+            floor = process_floor(all_runs)
+            p, _ = fit_power(xs, [max(r["cpu_s"] - floor, 1e-3) for r in recs])
+            perf.append((s["name"], min(xs), max(xs), p, recs[-1].get("next_stopped")))
     profile_scene = next((s for s in stable if s["name"] == "two_span"), stable[-1] if stable
                          else None)
     shares = None
@@ -637,7 +674,7 @@ def write_web(path, scenes):
         for s in scenes:
             rec = s["presets"][p]
             per.append({"scene": s["name"], "status": rec["status"], "error": rec["error"],
-                        "wall_s": round(rec["wall_s"], 4), "cells": rec["cells"],
+                        "cpu_s": round(rec["cpu_s"], 4), "wall_s": round(rec["wall_s"], 4), "cells": rec["cells"],
                         "steps": rec["steps"]})
             if rec["error"] is not None:
                 worst = max(worst, rec["error"])
@@ -658,7 +695,9 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
     w("# What accuracy costs in time")
     w("")
     w("Generated by `make bench-accuracy` (bench/accuracy.py; %.0f s on this machine). "
-      "Wall time is the solver's own (`numerics.wall_s`). Errors are relative to the "
+      "Time: CPU seconds of the run on one core (the solver is single-threaded; wall clock on "
+      "this shared machine swings 2x with others' load; `wall_s` is the solver's own clock). "
+      "Errors are relative to the "
       "converged reference of each scene; see the docstring of bench/accuracy.py for how it "
       "is built. Figures: F structure force, T largest wire tension, d largest deflection, "
       "P largest pole force, b smallest bond fraction, u largest snow displacement; a "
@@ -668,7 +707,7 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
       (BASE["cell_m"], BASE["time_step_s"], BASE["quadrature"][0], BASE["quadrature"][1],
        BASE["tolerance"]))
     w("")
-    w("![error against wall time](accuracy.svg)")
+    w("![error against time](accuracy.svg)")
     w("")
     w("## Presets")
     w("")
@@ -683,10 +722,10 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
         for s in scenes:
             rec = s["presets"][p]
             if rec["error"] is None:
-                cells.append("%s, %.3g s" % (rec["status"], rec["wall_s"]))
+                cells.append("%s, %.3g s" % (rec["status"], rec["cpu_s"]))
             else:
                 worst = max(worst, rec["error"])
-                cells.append("%s, %.3g s" % (fmt_err(rec["error"]), rec["wall_s"]))
+                cells.append("%s, %.3g s" % (fmt_err(rec["error"]), rec["cpu_s"]))
         w("| %s (target %g %%) | %s | %s |" % (p, 100 * TARGETS[p], " | ".join(cells),
                                                fmt_err(worst)))
     w("")
@@ -717,8 +756,10 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
     w("")
     w("Order of each knob from its three finest levels (p in error ∝ h^p; h = cell size, "
       "time step, 1/n_theta, tolerance); flat: the figure does not move at this knob's "
-      "levels (changes below %g); reference: R = Richardson (two successive orders agree) "
-      "or the finest run." % NOISE)
+      "levels (changes below %g); reference: R = Richardson at the observed order (two "
+      "successive estimates agree within 0.25), R1 = not clean, Richardson at the knob's "
+      "order by construction (1 for cell size and time step) from the two finest levels, "
+      "finest = the finest run. ? = the differences change sign (no order)." % NOISE)
     w("")
     w("| scene | knob | " + " | ".join(SHORT[f] for f, _, _ in FIGURES) + " |")
     w("|---|---|" + "---|" * len(FIGURES))
@@ -739,7 +780,8 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
                     cells.append("flat")
                 else:
                     cells.append("%s (%s)" % ("%.2f" % p if p is not None else "?",
-                                              "R" if method == "Richardson" else "finest"))
+                                              {"Richardson": "R", "assumed": "R1"}.get(
+                                                  method, "finest")))
             w("| %s | %s | %s |" % (s["name"], KNOB_LABEL[knob], " | ".join(cells)))
     w("")
     w("## Converged references")
@@ -755,32 +797,38 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
     w("## Sweeps")
     w("")
     w("Error of each figure due to the swept knob alone (against that knob's reference), "
-      "wall time, grid, steps and equilibrium iterations.")
+      "time (CPU s), the solver's wall clock, grid, steps and equilibrium iterations.")
     for s in scenes:
         w("")
         w("### %s" % s["name"])
         w("")
-        w("| knob | value | status | cells | steps | iterations | wall_s | " +
+        w("| knob | value | status | cells | steps | iterations | cpu_s | wall_s | " +
           " | ".join(SHORT[f] for f, _, _ in FIGURES) + " |")
-        w("|---|---|---|---|---|---|---|" + "---|" * len(FIGURES))
+        w("|---|---|---|---|---|---|---|---|" + "---|" * len(FIGURES))
         for knob, recs in s["sweeps"].items():
             for r in recs:
                 errs = r.get("knob_err") or {}
-                w("| %s | %s | %s | %dx%d | %d | %d | %.4g | %s |" %
+                w("| %s | %s | %s | %dx%d | %d | %d | %.4g | %.4g | %s |" %
                   (KNOB_LABEL[knob], fmt_value(knob, r["value"]), r["status"], r["cells"][0],
-                   r["cells"][1], r["steps"], r["iterations"], r["wall_s"],
+                   r["cells"][1], r["steps"], r["iterations"], r["cpu_s"], r["wall_s"],
                    " | ".join(fmt_err(errs.get(f)) for f, _, _ in FIGURES)))
     w("")
     w("## Cost model")
     w("")
-    w("`av_design_cost_s()` (src/io/design.c): wall = c N^a steps^b (-log10 tol)^g, N = cells "
-      "+ net nodes, least squares in logs over the %d sweep runs longer than 10 ms: "
-      "c = %.4g s, a = %.3f, b = %.3f, g = %.3f; rms error of log(wall) %.2f (a factor %.2f), "
-      "worst run off by a factor %.2f." % (fit["points"], fit["c"], fit["p_size"], fit["p_steps"],
-                                           fit["p_tol"], fit["rms_log"], math.exp(fit["rms_log"]),
-                                           fit["max_ratio"]))
+    w("`av_design_cost_s()` (src/io/design.c): time = c N^a steps^b max(1, -log10 tol)^g "
+      "N^(e P), N = cells + net nodes, P = 1 for periodic sides with a structure (else 0); "
+      "the solver's CPU seconds (the run's less the %.3f s a run of nothing takes: start, "
+      "JSON in and out), least squares in logs over the %d sweep runs with at least 0.1 s "
+      "of solving: "
+      "c = %.4g s, a = %.3f, b = %.3f, g = %.3f, e = %.3f; rms error of log(time) %.2f "
+      "(a factor %.2f), worst run off by a factor %.2f." %
+      (fit["floor_s"], fit["points"], fit["c"], fit["p_size"], fit["p_steps"], fit["p_tol"], fit["p_periodic"],
+       fit["rms_log"], math.exp(fit["rms_log"]), fit["max_ratio"]))
     w("")
-    w("| scene | preset | cells | net nodes | steps | measured s | predicted s | ratio |")
+    w("Predicted against measured for every preset run (the model's constants in "
+      "include/avanet/design.h are these, rounded):")
+    w("")
+    w("| scene | preset | cells | net nodes | steps | measured solver s | predicted s | ratio |")
     w("|---|---|---|---|---|---|---|---|")
     for s in scenes:
         for p in PRESETS:
@@ -789,18 +837,21 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
                 continue
             pred = predict_cost(fit, r)
             w("| %s | %s | %d | %d | %d | %.4g | %.4g | %.2f |" %
-              (s["name"], p, r["n_cells"], r["net_nodes"], r["steps"], r["wall_s"], pred,
-               pred / r["wall_s"] if r["wall_s"] > 0 else float("nan")))
+              (s["name"], p, r["n_cells"], r["net_nodes"], r["steps"],
+               r["cpu_s"] - fit["floor_s"], pred, pred / max(r["cpu_s"] - fit["floor_s"], 1e-4)))
     w("")
     w("## Performance")
     w("")
     w("Cost against the number of cells (cell sweep, fixed steps and tolerance): exponent of "
-      "wall ∝ cells^p.")
+      "solver time (CPU less the process floor) ∝ cells^p, least squares over the levels that "
+      "finished; a level stopped after %.0f s is listed." % (2 * MAX_RUN_S))
     w("")
-    w("| scene | cells from | to | range | p |")
-    w("|---|---|---|---|---|")
-    for name, a, b, p in perf:
-        w("| %s | %d | %d | %.0fx | %.2f |" % (name, a, b, b / a, p))
+    w("| scene | cells from | to | range | p | next level |")
+    w("|---|---|---|---|---|---|")
+    for name, a, b, p, stop in perf:
+        w("| %s | %d | %d | %.0fx | %.2f | %s |" % (name, a, b, b / a, p,
+                                                  "cell %g m stopped after %.0f s" %
+                                                  (stop, 2 * MAX_RUN_S) if stop else ""))
     w("")
     w("Time per effect (`effects[].time_s`), standard preset:")
     w("")

@@ -23,11 +23,21 @@
 #include "avanet/cells.h"
 #include "design_internal.h"
 
-/* From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error} */
+/*
+ * From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error}.
+ * The cell size is the only knob that moves the reference scenes' figures; the targets
+ * (5 %, 1 %, 0.2 %) are not reached at any cell size the solver affords today (the grid is
+ * first order next to poles and snaps a pole's width to whole columns), so the cells stay
+ * where they were and the measured error is reported instead. The tolerance is the coarsest
+ * whose error stays below 1e-5 (it costs about digits^0.7). Time step and quadrature
+ * leave these scenes unchanged and cost nothing measurable; they keep their values for
+ * transients (first order in dt) and bond failure (where directions matter), which the
+ * reference scenes do not exercise.
+ */
 static const av_preset k_presets[3] = {
-    {0.20, 3600.0, 8, 6, 1e-4, 0.05},
-    {0.10, 1800.0, 12, 8, 1e-6, 0.01},
-    {0.05, 600.0, 16, 12, 1e-8, 0.002},
+    {0.20, 3600.0, 8, 6, 1e-3, 0.18},
+    {0.10, 1800.0, 12, 8, 1e-4, 0.10},
+    {0.05, 600.0, 16, 12, 1e-5, 0.051},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {
@@ -613,6 +623,8 @@ double av_design_cost_s(const av_scene *s) {
     double size = rows * n2 + av_design_net_nodes(s);
     double steps = ceil(s->duration_s / s->time_step_s * (1 - 1e-12));
     double digits = fmax(-log10(s->tolerance), 1.0);
-    return AV_COST_C * pow(size, AV_COST_P_SIZE) * pow(fmax(steps, 1.0), AV_COST_P_STEPS) *
+    int periodic = s->sides == AV_SIDES_PERIODIC && (s->n_poles > 0 || s->net.present);
+    double p_size = AV_COST_P_SIZE + (periodic ? AV_COST_P_PERIODIC : 0.0);
+    return AV_COST_C * pow(size, p_size) * pow(fmax(steps, 1.0), AV_COST_P_STEPS) *
            pow(digits, AV_COST_P_TOL);
 }

@@ -59,7 +59,7 @@ KNOBS = {
 def study():
     if not Path(BIN).exists():
         pytest.skip("no avanet binary")
-    base, sweeps = A.sweep_scene(BIN, TINY, knobs=KNOBS, base=BASE, max_run_s=1e9)
+    base, sweeps = A.sweep_scene(BIN, TINY, knobs=KNOBS, base=BASE, max_run_s=600.0)
     refs, conv = A.references(base, sweeps)
     return base, sweeps, refs, conv
 

@@ -150,7 +150,7 @@ static void test_presets(void **state) {
     (void)state;
     static const char *const names[] = {"draft", "standard", "fine"};
     static const double cell[] = {0.2, 0.1, 0.05}, dt[] = {3600, 1800, 600},
-                        tol[] = {1e-4, 1e-6, 1e-8};
+                        tol[] = {1e-3, 1e-4, 1e-5};
     static const int nt[] = {8, 12, 16}, nm[] = {6, 8, 12};
     for (int a = 0; a < 3; a++) {
         char sim[256];
@@ -301,7 +301,7 @@ static void test_expected_error(void **state) {
     av_scene s;
     load_valid("cases/reference/two_span.json", &s); /* draft, nothing overridden */
     const av_preset *p = av_accuracy_preset(AV_ACCURACY_DRAFT);
-    assert_true(p->expected_error > 0 && p->expected_error <= 0.05);
+    assert_true(p->expected_error > 0 && p->expected_error < 1);
     assert_true(av_scene_expected_error(&s) == p->expected_error);
     s.tolerance *= 0.1;
     assert_true(av_scene_expected_error(&s) == -1.0);
@@ -318,22 +318,28 @@ static void test_expected_error(void **state) {
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
-    /* one column (periodic, no structure) of 5 rows (1 m / 0.2), 10 steps, tolerance 1e-4 */
+    /* one column (periodic, no structure) of 5 rows (1 m / 0.2), 10 steps, tolerance 1e-3 */
     load_valid("cases/reference/column_one_layer.json", &s);
     double expect =
-        AV_COST_C * pow(5, AV_COST_P_SIZE) * pow(10, AV_COST_P_STEPS) * pow(4, AV_COST_P_TOL);
+        AV_COST_C * pow(5, AV_COST_P_SIZE) * pow(10, AV_COST_P_STEPS) * pow(3, AV_COST_P_TOL);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
     /* 30 x 4 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
      * edge, 15 nodes each, 75 in all */
     load_valid("cases/reference/two_span.json", &s);
     expect =
-        AV_COST_C * pow(120 + 75, AV_COST_P_SIZE) * pow(4, AV_COST_P_STEPS) * pow(4, AV_COST_P_TOL);
+        AV_COST_C * pow(120 + 75, AV_COST_P_SIZE) * pow(4, AV_COST_P_STEPS) * pow(3, AV_COST_P_TOL);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.1;
     assert_true(av_design_cost_s(&s) > coarse);
+    av_scene_release(&s);
+    /* periodic sides with poles: 20 x 4 cells, 4 steps, the periodic exponent added */
+    load_valid("cases/reference/poles_only.json", &s);
+    expect = AV_COST_C * pow(80, AV_COST_P_SIZE + AV_COST_P_PERIODIC) * pow(4, AV_COST_P_STEPS) *
+             pow(3, AV_COST_P_TOL);
+    assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
 }
 

@@ -150,7 +150,10 @@ static void test_exact_keys(void **state) {
     assert_string_equal(cJSON_GetObjectItem(eff, "name")->valuestring, "net");
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
     KEYS(num, "cells", "faces", "quadrature", "time_step_s", "steps", "iterations", "max_residual",
-         "wall_s");
+         "wall_s", "cell_m", "tolerance", "expected_error");
+    /* the scene runs its preset unchanged: the preset's measured error */
+    assert_true(num_at(num, "expected_error") == av_accuracy_preset(s.accuracy)->expected_error);
+    assert_true(num_at(num, "tolerance") == s.tolerance && num_at(num, "cell_m") == s.cell_m);
     assert_int_equal(cJSON_GetArrayItem(cJSON_GetObjectItem(num, "cells"), 1)->valueint, 3);
     assert_int_equal(cJSON_GetArrayItem(cJSON_GetObjectItem(num, "quadrature"), 0)->valueint, 8);
     assert_true(num_at(num, "iterations") == 1234);
@@ -204,14 +207,16 @@ static void test_dynamic_has_mass_scaling(void **state) {
     av_scene s;
     load_scene("cases/reference/column_one_layer.json", &s);
     s.integrator = AV_INTEGRATOR_DYNAMIC;
+    s.tolerance = 1e-9; /* overridden: the preset's measured error does not apply */
     av_result r;
     make_result(&r);
     r.numerics.mass_scaling = 25;
     cJSON *j = av_result_to_json(&s, &r, NULL);
     assert_non_null(j);
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
-    assert_int_equal(cJSON_GetArraySize(num), 9);
+    assert_int_equal(cJSON_GetArraySize(num), 12);
     assert_true(num_at(num, "mass_scaling") == 25);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(num, "expected_error")));
     assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "design_sha256")));
     /* no net in this scene: no breaking load, so no utilisation at all */
     assert_true(
