@@ -4,6 +4,13 @@
  * checks that involve several fields (poles and panels inside the width, the row layout,
  * condition (47) of the paper per layer, size limits), presets resolved, poles sorted.
  *
+ * Required: slope.angle_deg (0 < x < 90), slope.ground_friction_deg (0 <= x < 90),
+ * snowpack.length_m and width_m (0 < x <= 1000), snowpack.layers (1..32), and in a net
+ * mesh_m, sag_m (>= 0), contact_size_m, wire and perimeter {young_pa, area_m2}.
+ * Defaults: ground_class "III", sides "free", accuracy "standard", integrator
+ * "quasi-static", stencil "compact", mass_scaling 1, breaking_load_n none (no
+ * utilisation); cell_m, time_step_s, quadrature and tolerance from the preset.
+ *
  * Choices where the specs are silent:
  * - "structure": absent, null and {} all mean no structure.
  * - A pole occupies [x2 - width/2, x2 + width/2]; that interval must lie in [0, w] and
@@ -13,6 +20,8 @@
  * - "output_every_s" absent or null: every time step.
  * - "mass_scaling" is accepted only with the dynamic integrator.
  * - A preset time step longer than the duration is cut to the duration.
+ * - Condition (47) and the cell limit are checked on the grid the solver builds: rows
+ *   from avanet/cells.h, columns from av_scene_columns().
  */
 #include "avanet/design.h"
 
@@ -561,7 +570,7 @@ static void check_net(const av_scene *s, av_errors *e, const parse_state *ps) {
 /* Condition (47) per layer and the cell count (DESIGN.md section 3, avanet/cells.h). */
 static void check_cells(const av_scene *s, av_errors *e, const parse_state *ps) {
     const char *cell_path = ps->cell_given ? "/simulation/cell_m" : "/simulation/accuracy";
-    int n2 = av_grid_columns(s->width_m, s->cell_m);
+    int n2 = av_scene_columns(s); /* the grid's own rule: one column when nothing varies */
     double w_e = s->width_m / n2;
     double rows = 0;
     for (int i = 0; i < s->n_layers; i++) {

@@ -39,7 +39,6 @@ static void load_valid(const char *path, av_scene *s) {
         print_error("%s: %s: %s\n", path, av_errors_first_path(&e), av_errors_first_message(&e));
     assert_int_equal(rc, AV_OK);
     assert_int_equal(e.count, 0);
-    cJSON_Delete(root);
     av_errors_free(&e);
 }
 
@@ -343,13 +342,30 @@ static void test_cost_model(void **state) {
     av_scene_release(&s);
 }
 
+/* av_run_json stops at bad input before any solving, naming the field. */
+static void test_run_refuses_bad_input(void **state) {
+    (void)state;
+    static const char *const texts[] = {"{\"slope\": ", "{\"slope\": {\"angle_deg\": 95}}"};
+    static const char *const paths[] = {"", "/slope/angle_deg"};
+    for (int i = 0; i < 2; i++) {
+        av_errors e;
+        av_errors_init(&e);
+        cJSON *result = (cJSON *)&e; /* must be reset */
+        assert_int_equal(av_run_json(texts[i], strlen(texts[i]), NULL, &result, &e), AV_EINPUT);
+        assert_null(result);
+        assert_string_equal(av_errors_first_path(&e), paths[i]);
+        av_errors_free(&e);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_cases_validate),       cmocka_unit_test(test_example_fields),
         cmocka_unit_test(test_bad_designs),          cmocka_unit_test(test_presets),
         cmocka_unit_test(test_poles_sorted),         cmocka_unit_test(test_every_error_reported),
         cmocka_unit_test(test_condition_47_message), cmocka_unit_test(test_rows_and_columns),
-        cmocka_unit_test(test_cost_model),           cmocka_unit_test(test_expected_error),
+        cmocka_unit_test(test_cost_model),           cmocka_unit_test(test_run_refuses_bad_input),
+        cmocka_unit_test(test_expected_error),
     };
     return cmocka_run_group_tests_name("design", tests, NULL, NULL);
 }
