@@ -1,5 +1,6 @@
 # mk/reliability.mk — sanitizers, fuzzing and load (tests/fuzz, tests/load, scripts/).
 #
+#   make test-reliability       test-sanitize, then fuzz for 60 s per target (for CI)
 #   make test-sanitize          unit + integration suites under ASan+UBSan, the daemon's
 #                               integration tests under TSan, `avanet run` on two reference
 #                               cases under valgrind
@@ -18,22 +19,33 @@ TSAN_SAN   := -fsanitize=thread
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS := design http
 
-.PHONY: test-sanitize sanitize-asan sanitize-tsan sanitize-valgrind fuzz fuzz-build \
-        fuzz-regress load
+.PHONY: test-reliability test-sanitize sanitize-deps sanitize-asan sanitize-tsan \
+        sanitize-valgrind fuzz fuzz-deps fuzz-build fuzz-regress load
+
+# What CI runs besides `make test` (one line in .ci/run): sanitizers, then 60 s per fuzzer.
+test-reliability:
+	@$(MAKE) --no-print-directory test-sanitize
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
 
 test-sanitize: sanitize-asan sanitize-tsan sanitize-valgrind
 
-sanitize-asan:
-	@$(MAKE) --no-print-directory BUILD=$(ASAN_BUILD) SAN="$(ASAN_SAN)" \
+# Tools only these targets need (scripts/deps.sh installs what is missing).
+sanitize-deps:
+	@AVANET_EXTRA_DEPS=valgrind sh scripts/deps.sh
+fuzz-deps:
+	@AVANET_EXTRA_DEPS="clang libclang-rt-14-dev" sh scripts/deps.sh
+
+sanitize-asan: sanitize-deps
+	@$(MAKE) --no-print-directory -j2 BUILD=$(ASAN_BUILD) SAN="$(ASAN_SAN)" \
 	  $(ASAN_BUILD)/avanet $(UNIT_SRC:tests/unit/%.c=$(ASAN_BUILD)/tests/%)
 	@sh scripts/sanitize.sh asan $(ASAN_BUILD)
 
-sanitize-tsan:
-	@$(MAKE) --no-print-directory BUILD=$(TSAN_BUILD) SAN="$(TSAN_SAN)" $(TSAN_BUILD)/avanet
+sanitize-tsan: sanitize-deps
+	@$(MAKE) --no-print-directory -j2 BUILD=$(TSAN_BUILD) SAN="$(TSAN_SAN)" $(TSAN_BUILD)/avanet
 	@sh scripts/sanitize.sh tsan $(TSAN_BUILD)
 
 # valgrind needs a build without sanitizers: the normal one.
-sanitize-valgrind: $(BIN)
+sanitize-valgrind: sanitize-deps $(BIN)
 	@sh scripts/sanitize.sh valgrind $(BUILD)
 
 # libFuzzer: clang, the project's code with -fsanitize=fuzzer-no-link so the fuzzer sees
@@ -59,10 +71,12 @@ $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 
 fuzz-build: $(FUZZ_BIN)
 
-fuzz: $(FUZZ_BIN)
+fuzz: fuzz-deps
+	@$(MAKE) --no-print-directory -j2 fuzz-build
 	@sh scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
-fuzz-regress: $(FUZZ_BIN)
+fuzz-regress: fuzz-deps
+	@$(MAKE) --no-print-directory -j2 fuzz-build
 	@sh scripts/fuzz.sh $(FUZZ_BUILD) 0 $(FUZZ_TARGETS)
 
 load: $(BIN)
