@@ -220,10 +220,10 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     record_history(r, m, 0.0);
     for (long k = 0; k < steps && rc == AV_OK; k++) {
         double dt = fmin(s->time_step_s, s->duration_s - t);
-        av_step_stats st;
+        av_step_stats st = {0};
         rc = dynamic ? av_dynamic_advance(m, w, &dyn, dt, &st, msg, sizeof msg)
                      : av_quasistatic_step(m, w, dt, &st, msg, sizeof msg);
-        r->numerics.iterations += st.iterations;
+        r->numerics.iterations += st.iterations + st.newton;
         if (st.max_residual > r->numerics.max_residual) r->numerics.max_residual = st.max_residual;
         if (rc != AV_OK) break;
         t += dt;
@@ -244,12 +244,19 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
         r->numerics.time_step_s = dyn.dt;
         av_dynamic_release(&dyn);
     }
-    if (rc == AV_EUNSTABLE || rc == AV_ENOCONV) {
+    /* An iteration cap says nothing about the scene, only that the solver stopped: the
+     * run failed, whatever the residual it stopped at, and the message says which cap.
+     * Only a motion without bound is evidence that no equilibrium exists. */
+    if (rc == AV_EUNSTABLE) {
         char why[AV_MESSAGE_LEN];
         unstable_reason(m, msg, why, sizeof why);
-        r->status = rc == AV_EUNSTABLE || r->numerics.max_residual > 1e-2 ? AV_STATUS_UNSTABLE
-                                                                          : AV_STATUS_FAILED;
-        add_message(r, r->status == AV_STATUS_UNSTABLE ? why : msg);
+        r->status = AV_STATUS_UNSTABLE;
+        add_message(r, why);
+        return AV_OK;
+    }
+    if (rc == AV_ENOCONV) {
+        r->status = AV_STATUS_FAILED;
+        add_message(r, msg);
         return AV_OK;
     }
     return rc;
