@@ -51,6 +51,22 @@ static holding holding_forces(const av_model *m) {
     return h;
 }
 
+/* Inertia along k1 of a dynamic state: the sum of the out-of-balance forces r (the mass
+ * times the acceleration of each unknown) over the unknowns that move along k1, each
+ * counted once (a cell in contact shares its node's). */
+static double inertia_k1(const av_model *m, const double *r) {
+    double sum = 0.0;
+    for (int c = 0; c < m->n_cells; c++) {
+        int d = m->cell_dof[c];
+        if (d >= 0 && !(m->has_net && m->contact[c] == AV_CELL_TOUCH)) sum += r[d];
+    }
+    if (m->has_net) {
+        for (int j = 0; j < m->net.n_nodes; j++)
+            if (m->node_dof[j][0] >= 0) sum += r[m->node_dof[j][0]];
+    }
+    return sum;
+}
+
 static double max_deflection(const av_model *m) {
     double mx = 0.0;
     if (!m->has_net) return 0.0;
@@ -163,7 +179,9 @@ static void fill_poles(av_result *r, const av_model *m) {
     }
 }
 
-static void fill_results(av_result *r, const av_model *m, double dt_last) {
+/* inertia: mass times acceleration along k1 summed over the scene (dynamic integrator),
+ * part of what balances the driving weight; 0 for an equilibrium. */
+static void fill_results(av_result *r, const av_model *m, double dt_last, double inertia) {
     const av_scene *s = m->scene;
     for (int j = 0; j < m->n2; j++)
         r->snow.x2_m[j] = (j + 0.5) * m->w_e;
@@ -182,7 +200,7 @@ static void fill_results(av_result *r, const av_model *m, double dt_last) {
     r->summary.max_deflection_m = max_deflection(m);
     r->summary.classic = av_classic_of_scene(s, r->summary.force_per_metre_n_m);
     r->balance.driving_n = h.driving;
-    r->balance.held_n = h.poles + h.fixed + h.friction + h.walls;
+    r->balance.held_n = h.poles + h.fixed + h.friction + h.walls + inertia;
     r->balance.relative_error =
         h.driving != 0.0 ? fabs(h.driving - r->balance.held_n) / fabs(h.driving) : 0.0;
     r->n_effects = 0;
@@ -304,7 +322,11 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
             goto cleanup;
         }
     }
-    fill_results(r, &m, dt_last);
+    /* the dynamic state balances the driving weight with its inertia (w.r holds the last
+     * step's out-of-balance forces); a quasi-static one is an equilibrium */
+    double inertia =
+        s->integrator == AV_INTEGRATOR_DYNAMIC && r->numerics.steps > 0 ? inertia_k1(&m, w.r) : 0.0;
+    fill_results(r, &m, dt_last, inertia);
     if (r->status == AV_STATUS_UNSTABLE && !held) {
         /* nothing holds the snow but friction: held is the friction it can give */
         double cap = 0.0;
