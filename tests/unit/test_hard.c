@@ -6,8 +6,9 @@
  *   reason           a substring of the first message;
  *   figures          {"summary key": [lo, hi]} bounds (closed forms worked out per case);
  *   refine           what the refinement check halves: "time_step", "cell" (both by
- *                    default for ok cases); the headline figures must move by less than
- *                    the standard preset's error, 1 %;
+ *                    default for ok cases; [] for a transient, which is no converged state);
+ *                    the headline figures must move by less than the standard preset's
+ *                    error, 1 %;
  *   column_factor    one-column scenes: the creep velocity of the last step against the
  *                    analytic viscous profile times this factor (to 2 %);
  *   pending          the run does not reach its expectation yet, for a reason in the
