@@ -5,7 +5,8 @@
 #   tsan      the integration suite (the daemon's threads), built with TSan
 #   valgrind  `avanet run` on two reference cases under memcheck (a plain build)
 # Sanitizer reports go to files in BUILD_DIR/san-reports (a daemon's stderr is a test's
-# log file, and a report there could go unseen); any report file fails the run.
+# log file, and a report there could go unseen); any report file fails the run. Stacks are
+# unwound slowly so that they go through the uninstrumented libraries (cJSON, SQLite).
 set -u
 mode=$1
 build=$2
@@ -23,7 +24,7 @@ integration() {
 
 case "$mode" in
 asan)
-    export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:strict_string_checks=1"
+    export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:strict_string_checks=1:fast_unwind_on_malloc=0"
     export UBSAN_OPTIONS="log_path=$reports/ubsan:print_stacktrace=1:halt_on_error=1"
     sh tests/run.sh "$build" unit || status=1
     integration

@@ -96,7 +96,9 @@ def body_of(case):
 
 @pytest.fixture(scope="module")
 def daemon(tmp_path_factory):
-    d = Daemon(tmp_path_factory.mktemp("bad"), "--workers", "1", web=REPO / "web").start()
+    # A budget no design meets: a valid submission is refused as too expensive, never queued.
+    d = Daemon(tmp_path_factory.mktemp("bad"), "--workers", "1", "--budget-s", "1e-9",
+               web=REPO / "web").start()
     yield d
     assert d.stop() == 0
 

@@ -39,6 +39,7 @@ static void load_valid(const char *path, av_scene *s) {
         print_error("%s: %s: %s\n", path, av_errors_first_path(&e), av_errors_first_message(&e));
     assert_int_equal(rc, AV_OK);
     assert_int_equal(e.count, 0);
+    cJSON_Delete(root);
     av_errors_free(&e);
 }
 
