@@ -183,7 +183,9 @@ static void check_refinement(const char *name, const cJSON *exp, const av_scene 
     assert_false(bad);
 }
 
-static void run_case(const char *name, const cJSON *exp) {
+/* Runs one case; returns 1 when the case asks to be reported as skipped (the caller skips
+ * after freeing what it holds: skip() does not return). */
+static int run_case(const char *name, const cJSON *exp) {
     const char *want = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "status"));
     const char *pending = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "pending"));
     assert_non_null(want);
@@ -200,7 +202,7 @@ static void run_case(const char *name, const cJSON *exp) {
         if (path) assert_non_null(strstr(err, path));
         if (reason) assert_non_null(strstr(err, reason));
         cJSON_Delete(d);
-        return;
+        return 0;
     }
     if (prc != AV_OK) fprintf(stderr, "  design: %s\n", err);
     assert_int_equal(prc, AV_OK);
@@ -224,8 +226,7 @@ static void run_case(const char *name, const cJSON *exp) {
         av_result_release(&r);
         av_scene_release(&s);
         cJSON_Delete(d);
-        skip();
-        return;
+        return 1;
     }
     assert_string_equal(status_name(r.status), want);
     const char *reason = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "reason"));
@@ -253,8 +254,9 @@ static void run_case(const char *name, const cJSON *exp) {
     cJSON_Delete(d);
     if (ok && refine_pending) {
         fprintf(stderr, "  refinement not checked: %s\n", refine_pending);
-        skip();
+        return 1;
     }
+    return 0;
 }
 
 static void test_case(void **state) {
@@ -262,8 +264,9 @@ static void test_case(void **state) {
     cJSON *t = expected_table();
     const cJSON *exp = cJSON_GetObjectItemCaseSensitive(t, name);
     assert_non_null(exp);
-    run_case(name, exp);
+    int skipped = run_case(name, exp);
     cJSON_Delete(t);
+    if (skipped) skip();
 }
 
 /* Every design in cases/hard/ has an expectation, and the reverse. */
