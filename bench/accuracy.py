@@ -79,17 +79,21 @@ KNOB_COLOUR = {
     "quadrature": "#2ca02c",
     "tolerance": "#9467bd",
 }
-# Orders a knob has by construction, used where the observed one is not clean: the grid is
-# first order next to a pole (its u = 0 sits at the blocked cell's centre, half a cell inside
-# the pole's face) and the time integration is backward Euler of the slow mode once
-# dt >> eta/K (tests/integration/test_accuracy.py checks both on a tiny scene).
+# Orders a knob has at least by construction, used where the observed one is not clean
+# (the estimate is then conservative): forces converge at order 2 in the cell size (faces to
+# poles and walls sit on their sides, layer interfaces are two half cells in series), but
+# the largest snow displacement is read at cell centres, half a cell below the surface
+# (order 1), and a pole's width is rounded to whole columns; the time integration is
+# backward Euler of the slow mode once dt >> eta/K (order 1). tests/integration/
+# test_accuracy.py checks these orders on a tiny scene.
 ASSUMED_ORDER = {"cell_m": 1.0, "time_step_s": 1.0}
 PRESETS = ["draft", "standard", "fine"]
 TARGETS = {"draft": 0.05, "standard": 0.01, "fine": 0.002}
 
-# A sweep stops refining once the next level would take longer than this (the finest cell
-# level grows about 5x per halving).
-MAX_RUN_S = float(os.environ.get("AVANET_BENCH_MAX_RUN_S", "30"))
+# A sweep stops refining once the next level, extrapolated from the growth of the last two,
+# would take longer than this; a run that still takes longer than 3x this is stopped and the
+# sweep ends there (the bench then stays under about 15 minutes).
+MAX_RUN_S = float(os.environ.get("AVANET_BENCH_MAX_RUN_S", "60"))
 # Relative changes below this are equilibrium-tolerance noise, not convergence.
 NOISE = 1e-6
 
@@ -224,13 +228,13 @@ def sweep_scene(binary, design, knobs=KNOBS, base=BASE, max_run_s=MAX_RUN_S, log
                         break  # finer than the base and too long: the sweep stops here
                 sim = dict(base)
                 sim[knob] = v
-                rec = run(binary, design, sim, timeout=2.0 * max_run_s)
+                rec = run(binary, design, sim, timeout=3.0 * max_run_s)
                 if rec is None:
                     if recs:
                         recs[-1]["next_stopped"] = v
                     if log:
                         log("  %-11s %-9s stopped after %.0f s" % (knob, fmt_value(knob, v),
-                                                                 2.0 * max_run_s))
+                                                                 3.0 * max_run_s))
                     break
             rec = dict(rec, knob=knob, value=v)
             recs.append(rec)
@@ -304,13 +308,13 @@ def process_floor(records):
     return tiny[len(tiny) // 2] if tiny else 0.0
 
 
-def fit_cost(records, min_s=0.1):
-    """Least-squares fit of the solver's CPU time (the run's CPU time less the process
-    floor) on the runs with at least min_s of solving."""
+def fit_cost(records, min_s=0.02):
+    """Least-squares fit of the solver's own time (numerics.wall_s: no process start or JSON)
+    on the runs of at least min_s; below that a run is mostly set-up, not a power law."""
     floor = process_floor(records)
-    pts = [r for r in records if r["status"] == "ok" and r["cpu_s"] - floor >= min_s]
+    pts = [r for r in records if r["status"] == "ok" and r["wall_s"] >= min_s]
     rows = [cost_features(r) for r in pts]
-    ys = [math.log(r["cpu_s"] - floor) for r in pts]
+    ys = [math.log(r["wall_s"]) for r in pts]
     coef = solve_normal(rows, ys)
     res = [y - sum(c * x for c, x in zip(coef, row)) for row, y in zip(rows, ys)]
     rms = math.sqrt(sum(e * e for e in res) / len(res))
@@ -392,23 +396,31 @@ def profile_shares(binary, design, sim):
         if rec.returncode != 0:
             return None
         rep = subprocess.run(["perf", "report", "-i", data, "--no-children", "--sort",
-                              "srcfile", "--stdio", "-g", "none"], capture_output=True, text=True)
+                              "dso,srcfile", "--stdio", "-g", "none"], capture_output=True,
+                             text=True)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    factor = "banded factorisation and solves (GSL, its CBLAS)"
+    other = "other (kernel, libc, start-up, JSON)"
     shares = {g: 0.0 for g, _ in PROFILE_GROUPS}
-    shares["other (timing calls, libc, start-up)"] = 0.0
+    shares[factor] = 0.0
+    shares[other] = 0.0
     for line in rep.stdout.splitlines():
         parts = line.split()
         if not parts or not parts[0].endswith("%") or line.lstrip().startswith("#"):
             continue
         pct = float(parts[0][:-1])
-        src = parts[1] if len(parts) > 1 else ""
+        dso = parts[1] if len(parts) > 1 else ""
+        src = parts[2] if len(parts) > 2 else ""
+        if dso.startswith("libgsl"):
+            shares[factor] += pct
+            continue
         for g, files in PROFILE_GROUPS:
             if src in files:
                 shares[g] += pct
                 break
         else:
-            shares["other (timing calls, libc, start-up)"] += pct
+            shares[other] += pct
     return shares
 
 
@@ -638,15 +650,14 @@ def main(argv):
         recs = [r for r in s["sweeps"]["cell_m"] if r["status"] == "ok"]
         if len(recs) >= 3:
             xs = [r["n_cells"] for r in recs]
-            floor = process_floor(all_runs)
-            p, _ = fit_power(xs, [max(r["cpu_s"] - floor, 1e-3) for r in recs])
+            p, _ = fit_power(xs, [max(r["wall_s"], 1e-5) for r in recs])
             perf.append((s["name"], min(xs), max(xs), p, recs[-1].get("next_stopped")))
     profile_scene = next((s for s in stable if s["name"] == "two_span"), stable[-1] if stable
                          else None)
     shares = None
     if profile_scene:
         shares = profile_shares(binary, profile_scene["design"],
-                                {"accuracy": "standard", "cell_m": None, "time_step_s": None,
+                                {"accuracy": "fine", "cell_m": None, "time_step_s": None,
                                  "quadrature": None, "tolerance": None})
 
     os.makedirs(out_dir, exist_ok=True)
@@ -817,9 +828,9 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
     w("")
     w("`av_design_cost_s()` (src/io/design.c): time = c N^a steps^b max(1, -log10 tol)^g "
       "N^(e P), N = cells + net nodes, P = 1 for periodic sides with a structure (else 0); "
-      "the solver's CPU seconds (the run's less the %.3f s a run of nothing takes: start, "
-      "JSON in and out), least squares in logs over the %d sweep runs with at least 0.1 s "
-      "of solving: "
+      "the solver's own seconds (`numerics.wall_s`; a run also pays about %.3f s CPU to start "
+      "and read and write JSON), least squares in logs over the %d sweep runs with at least "
+      "0.02 s of solving: "
       "c = %.4g s, a = %.3f, b = %.3f, g = %.3f, e = %.3f; rms error of log(time) %.2f "
       "(a factor %.2f), worst run off by a factor %.2f." %
       (fit["floor_s"], fit["points"], fit["c"], fit["p_size"], fit["p_steps"], fit["p_tol"], fit["p_periodic"],
@@ -837,21 +848,21 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
                 continue
             pred = predict_cost(fit, r)
             w("| %s | %s | %d | %d | %d | %.4g | %.4g | %.2f |" %
-              (s["name"], p, r["n_cells"], r["net_nodes"], r["steps"],
-               r["cpu_s"] - fit["floor_s"], pred, pred / max(r["cpu_s"] - fit["floor_s"], 1e-4)))
+              (s["name"], p, r["n_cells"], r["net_nodes"], r["steps"], r["wall_s"], pred,
+               pred / max(r["wall_s"], 1e-6)))
     w("")
     w("## Performance")
     w("")
     w("Cost against the number of cells (cell sweep, fixed steps and tolerance): exponent of "
-      "solver time (CPU less the process floor) ∝ cells^p, least squares over the levels that "
-      "finished; a level stopped after %.0f s is listed." % (2 * MAX_RUN_S))
+      "the solver's own time (`wall_s`) ∝ cells^p, least squares over the levels that "
+      "finished; a level stopped after %.0f s is listed." % (3 * MAX_RUN_S))
     w("")
     w("| scene | cells from | to | range | p | next level |")
     w("|---|---|---|---|---|---|")
     for name, a, b, p, stop in perf:
         w("| %s | %d | %d | %.0fx | %.2f | %s |" % (name, a, b, b / a, p,
                                                   "cell %g m stopped after %.0f s" %
-                                                  (stop, 2 * MAX_RUN_S) if stop else ""))
+                                                  (stop, 3 * MAX_RUN_S) if stop else ""))
     w("")
     w("Time per effect (`effects[].time_s`), standard preset:")
     w("")
@@ -869,7 +880,8 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
                                   " | ".join("%.3g" % t[n] if n in t else "—" for n in names)))
     w("")
     if shares:
-        w("Where the time goes (perf samples by source file, two_span at standard):")
+        w("Where the time goes (perf samples by source file, two_span at fine; at standard "
+          "the run is too short for start-up not to dominate):")
         w("")
         w("| part | share |")
         w("|---|---|")

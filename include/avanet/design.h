@@ -82,8 +82,10 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
 
 /**
  * Predicted wall time of solving a scene, in seconds of one core of this reference machine
- * (2-core x86-64, -O2), fitted by `make bench-accuracy` on its sweep runs of 0.1 s to 10 s
- * (bench/accuracy.md, "Cost model"; rms error a factor 1.2 there):
+ * (2-core x86-64, -O2), fitted by `make bench-accuracy` on its sweep runs of 0.02 s to 80 s
+ * (bench/accuracy.md, "Cost model"; rms error a factor 1.55 there, worst 2.6). The
+ * tolerance's exponent came out between -0.35 and +0.33 in successive runs (noise: a Newton
+ * solve of a linear step is exact whatever the tolerance) and is taken as 0:
  *   AV_COST_C x N^(AV_COST_P_SIZE + P AV_COST_P_PERIODIC) x steps^AV_COST_P_STEPS
  *   x max(1, -log10 tol)^AV_COST_P_TOL,
  * N = snow cells + net nodes, steps = duration / time step, tol the equilibrium tolerance,
@@ -91,14 +93,14 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  * last columns, which the banded factorisation does not see), else 0.
  * Quadrature does not enter: without bond failure the linear law needs no per-direction
  * work. Its use is to budget and refuse absurd designs; a single run may differ from it
- * by the factor the bench reports, and beyond about 2000 cells the solver's cost grows
- * much faster than this power law (bench/accuracy.md, "Performance").
+ * by the factor the bench reports. The steep exponent is the banded factorisation's: its
+ * band spans a whole column of cells or more, so its cost grows with cells x band^2.
  */
-#define AV_COST_C 6.7e-5
-#define AV_COST_P_SIZE 1.19
-#define AV_COST_P_STEPS -0.05
-#define AV_COST_P_TOL 0.72
-#define AV_COST_P_PERIODIC -0.06
+#define AV_COST_C 1.14e-8
+#define AV_COST_P_SIZE 2.59
+#define AV_COST_P_STEPS 0.09
+#define AV_COST_P_TOL 0.0
+#define AV_COST_P_PERIODIC 0.04
 double av_design_cost_s(const av_scene *scene);
 
 /**

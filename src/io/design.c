@@ -34,19 +34,23 @@
 
 /*
  * From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error}.
- * The cell size is the only knob that moves the reference scenes' figures; the targets
- * (5 %, 1 %, 0.2 %) are not reached at any cell size the solver affords today (the grid is
- * first order next to poles and snaps a pole's width to whole columns), so the cells stay
- * where they were and the measured error is reported instead. The tolerance is the coarsest
- * whose error stays below 1e-5 (it costs about digits^0.7). Time step and quadrature
- * leave these scenes unchanged and cost nothing measurable; they keep their values for
- * transients (first order in dt) and bond failure (where directions matter), which the
- * reference scenes do not exercise.
+ * The cell size is the only knob that moves the reference scenes' figures. Where a pole's
+ * width is resolved by whole columns the forces converge at order 2 (poles_only: 0.3 % at
+ * 0.10 m, 0.1 % at 0.05 m), but the 0.15 m poles of the net scenes are blocked as 0.2 m
+ * wide at 0.1 and 0.05 m and as 0.15 m only at 0.025 m, which the solver takes about a
+ * minute for (its banded factorisation grows as cells^1.7-2.4). So no cell size it affords
+ * reaches the 5 % / 1 % / 0.2 % targets there: the cells stay where they were and the
+ * measured error is reported instead (fine's is above standard's because both round those
+ * poles alike and fine's estimate comes from the one level that does not). The tolerance
+ * is the coarsest whose error stays below 1e-6. Time step and quadrature leave these
+ * scenes unchanged and cost nothing measurable; they keep their values for transients
+ * (first order in dt) and bond failure (where directions matter), which the reference
+ * scenes do not exercise.
  */
 static const av_preset k_presets[3] = {
-    {0.20, 3600.0, 8, 6, 1e-3, 0.18},
-    {0.10, 1800.0, 12, 8, 1e-4, 0.10},
-    {0.05, 600.0, 16, 12, 1e-5, 0.051},
+    {0.20, 3600.0, 8, 6, 1e-3, 0.11},
+    {0.10, 1800.0, 12, 8, 1e-4, 0.062},
+    {0.05, 600.0, 16, 12, 1e-5, 0.091},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {

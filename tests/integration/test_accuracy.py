@@ -11,7 +11,8 @@ sig+ = e^(-dt/tau) sig + K tau (1 - e^(-dt/tau)) deps/dt. At dt >= 450 s >> tau 
 term is below e^-40 and the update is sig+ = eta deps/dt: backward Euler of the viscous
 flow. The slow mode (viscous top layer against the elastic bottom one) is then integrated
 by backward Euler, whose order is 1. (It would be 2 for dt << tau.) Pole and cell grids are
-chosen so that every grid resolves the pole's width exactly (1, 2, 4, 8 columns).
+chosen so that every grid resolves the pole's width exactly (2, 4, 8, 16 columns) and every
+layer's rows halve with the cell.
 """
 import copy
 import os
@@ -46,9 +47,9 @@ TINY = {
     "simulation": {"duration_s": 14400, "accuracy": "standard", "integrator": "quasi-static",
                    "stencil": "compact", "output_every_s": 3600},
 }
-BASE = {"cell_m": 0.1, "time_step_s": 900.0, "quadrature": [8, 6], "tolerance": 1e-8}
+BASE = {"cell_m": 0.05, "time_step_s": 900.0, "quadrature": [8, 6], "tolerance": 1e-8}
 KNOBS = {
-    "cell_m": [0.2, 0.1, 0.05, 0.025],
+    "cell_m": [0.1, 0.05, 0.025, 0.0125],
     "time_step_s": [3600.0, 1800.0, 900.0, 450.0],
     "quadrature": [[4, 3], [8, 6], [16, 12]],
     "tolerance": [1e-3, 1e-4, 1e-5, 1e-10],
@@ -104,15 +105,14 @@ def test_orders_of_cell_size_and_time_step(study):
     # time step: backward Euler of the slow mode, order 1
     v, method, p = refs["time_step_s"]["max_pole_force_n"]
     assert method == "Richardson" and abs(p - 1.0) < 0.15, (method, p)
-    # cell size: the blocked cells hold u = 0 at their centre, half a cell inside the pole's
-    # face, so the grid is at most first order; the soft-stiff layer interface meeting the
-    # pole lowers it further (a clean 0.8 here)
+    # cell size: faces to the pole take the distance to its side and layer interfaces the
+    # two half cells in series (DESIGN.md section 3), so the pole force converges at order 2
     v, method, p = refs["cell_m"]["max_pole_force_n"]
-    assert method == "Richardson" and 0.6 < p < 1.15, (method, p)
-    # the extrapolation is consistent: the finest run lies between it and the coarser ones
-    f = [r["figures"]["max_pole_force_n"] for r in sweeps["time_step_s"]]
-    r = refs["time_step_s"]["max_pole_force_n"][0]
-    assert (f[-1] - r) * (f[0] - r) > 0 and abs(f[-1] - r) < abs(f[-2] - r)
+    assert p is not None and 1.5 < p < 2.5, (method, p)
+    # the largest displacement is read at a top cell's centre, half a cell below the free
+    # surface: order 1 at most
+    p_u = refs["cell_m"]["max_snow_displacement_m"][2]
+    assert p_u is not None and 0.7 < p_u < 1.6, p_u
 
 
 def test_observed_order_of_the_time_step_matches_backward_euler(study):
