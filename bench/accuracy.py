@@ -323,10 +323,16 @@ def fit_cost(records, min_s=0.02):
             "max_ratio": math.exp(max(abs(e) for e in res))}
 
 
+# Work of every step, per cell or node (include/avanet/design.h, AV_COST_STEP_S): the
+# bench's runs are too short to fit it, long runs are dominated by it.
+COST_STEP_S = 2.0e-6
+
+
 def predict_cost(fit, rec):
     x = cost_features(rec)
+    per_step = COST_STEP_S * (rec["n_cells"] + rec["net_nodes"]) * max(rec["steps"], 1)
     return fit["c"] * math.exp(fit["p_size"] * x[1] + fit["p_steps"] * x[2] + fit["p_tol"] * x[3] +
-                               fit["p_periodic"] * x[4])
+                               fit["p_periodic"] * x[4]) + per_step
 
 
 def fit_power(xs, ys):
@@ -827,13 +833,15 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
     w("## Cost model")
     w("")
     w("`av_design_cost_s()` (src/io/design.c): time = c N^a steps^b max(1, -log10 tol)^g "
-      "N^(e P), N = cells + net nodes, P = 1 for periodic sides with a structure (else 0); "
+      "N^(e P) + K N steps, N = cells + net nodes, P = 1 for periodic sides with a structure "
+      "(else 0), K = %.1e s the work of one step per cell or node (measured on long runs; the "
+      "bench's 2 to 80 steps are too few to fit it). The first term is fitted on "
       "the solver's own seconds (`numerics.wall_s`; a run also pays about %.3f s CPU to start "
       "and read and write JSON), least squares in logs over the %d sweep runs with at least "
       "0.02 s of solving: "
       "c = %.4g s, a = %.3f, b = %.3f, g = %.3f, e = %.3f; rms error of log(time) %.2f "
       "(a factor %.2f), worst run off by a factor %.2f." %
-      (fit["floor_s"], fit["points"], fit["c"], fit["p_size"], fit["p_steps"], fit["p_tol"], fit["p_periodic"],
+      (COST_STEP_S, fit["floor_s"], fit["points"], fit["c"], fit["p_size"], fit["p_steps"], fit["p_tol"], fit["p_periodic"],
        fit["rms_log"], math.exp(fit["rms_log"]), fit["max_ratio"]))
     w("")
     w("Predicted against measured for every preset run (the model's constants in "

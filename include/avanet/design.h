@@ -83,24 +83,28 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
 /**
  * Predicted wall time of solving a scene, in seconds of one core of this reference machine
  * (2-core x86-64, -O2), fitted by `make bench-accuracy` on its sweep runs of 0.02 s to 80 s
- * (bench/accuracy.md, "Cost model"; rms error a factor 1.55 there, worst 2.6). The
- * tolerance's exponent came out between -0.35 and +0.33 in successive runs (noise: a Newton
- * solve of a linear step is exact whatever the tolerance) and is taken as 0:
+ * (bench/accuracy.md, "Cost model"; rms error a factor 1.7 there, worst 2.8). The exponents
+ * of the tolerance (-0.35 to +0.33 in successive runs: a Newton solve of a linear step is
+ * exact whatever the tolerance) and of the steps (-0.05 to 0.09) are noise, taken as 0:
  *   AV_COST_C x N^(AV_COST_P_SIZE + P AV_COST_P_PERIODIC) x steps^AV_COST_P_STEPS
- *   x max(1, -log10 tol)^AV_COST_P_TOL,
+ *   x max(1, -log10 tol)^AV_COST_P_TOL + AV_COST_STEP_S x N x steps,
  * N = snow cells + net nodes, steps = duration / time step, tol the equilibrium tolerance,
  * P = 1 for periodic sides with a structure (the equilibrium then couples the first and
- * last columns, which the banded factorisation does not see), else 0.
+ * last columns, which the banded factorisation does not see), else 0. The first term is
+ * the set-up and factorisation, which the bench's runs (2 to 80 steps) measure; the second
+ * is the work of every step, which dominates long runs: 3.4e-7 s per cell and step on a
+ * column of 100 cells over 10 000 steps, 1e-6 to 3e-6 in the net scenes' time-step sweeps.
  * Quadrature does not enter: without bond failure the linear law needs no per-direction
  * work. Its use is to budget and refuse absurd designs; a single run may differ from it
  * by the factor the bench reports. The steep exponent is the banded factorisation's: its
  * band spans a whole column of cells or more, so its cost grows with cells x band^2.
  */
-#define AV_COST_C 1.14e-8
-#define AV_COST_P_SIZE 2.59
-#define AV_COST_P_STEPS 0.09
+#define AV_COST_C 1.83e-8
+#define AV_COST_P_SIZE 2.45
+#define AV_COST_P_STEPS 0.0
 #define AV_COST_P_TOL 0.0
-#define AV_COST_P_PERIODIC 0.04
+#define AV_COST_P_PERIODIC 0.09
+#define AV_COST_STEP_S 2.0e-6
 double av_design_cost_s(const av_scene *scene);
 
 /**

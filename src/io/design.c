@@ -38,7 +38,7 @@
  * width is resolved by whole columns the forces converge at order 2 (poles_only: 0.3 % at
  * 0.10 m, 0.1 % at 0.05 m), but the 0.15 m poles of the net scenes are blocked as 0.2 m
  * wide at 0.1 and 0.05 m and as 0.15 m only at 0.025 m, which the solver takes about a
- * minute for (its banded factorisation grows as cells^1.7-2.4). So no cell size it affords
+ * minute for (its banded factorisation grows as cells^1.6-2.4). So no cell size it affords
  * reaches the 5 % / 1 % / 0.2 % targets there: the cells stay where they were and the
  * measured error is reported instead (fine's is above standard's because both round those
  * poles alike and fine's estimate comes from the one level that does not). The tolerance
@@ -639,5 +639,6 @@ double av_design_cost_s(const av_scene *s) {
     int periodic = s->sides == AV_SIDES_PERIODIC && (s->n_poles > 0 || s->net.present);
     double p_size = AV_COST_P_SIZE + (periodic ? AV_COST_P_PERIODIC : 0.0);
     return AV_COST_C * pow(size, p_size) * pow(fmax(steps, 1.0), AV_COST_P_STEPS) *
-           pow(digits, AV_COST_P_TOL);
+               pow(digits, AV_COST_P_TOL) +
+           AV_COST_STEP_S * size * steps;
 }
