@@ -62,9 +62,13 @@ deps:
 build: deps
 	@$(MAKE) --no-print-directory all
 
-# The README's test command: installs, builds, runs every test.
+# The README's test command: installs, builds, runs every test — the suites, then the
+# same suites under ASan+UBSan and ThreadSanitizer, the CLI under valgrind, and each fuzz
+# target for a fixed, seeded number of executions (mk/reliability.mk, scripts/fuzz.sh).
+FUZZ_RUNS_CI ?= 800000
 test: deps
 	@$(MAKE) --no-print-directory check
+	@$(MAKE) --no-print-directory test-reliability FUZZ_RUNS=$(FUZZ_RUNS_CI)
 
 check: $(BIN) $(UNIT_BIN) format-check
 	@sh tests/run.sh $(BUILD)

@@ -22,7 +22,8 @@ FUZZ_TARGETS := design http
 .PHONY: test-reliability test-sanitize sanitize-deps sanitize-asan sanitize-tsan \
         sanitize-valgrind fuzz fuzz-deps fuzz-build fuzz-regress load
 
-# What CI runs besides `make test` (one line in .ci/run): sanitizers, then 60 s per fuzzer.
+# Part of `make test` (with FUZZ_RUNS set there): sanitizers, then each fuzzer (60 s, or
+# FUZZ_RUNS seeded executions).
 test-reliability:
 	@$(MAKE) --no-print-directory test-sanitize
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60

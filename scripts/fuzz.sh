@@ -5,6 +5,9 @@
 # included). Otherwise each target fuzzes for SECONDS, starting from that corpus; new
 # inputs go to FUZZ_BUILD/work/TARGET (the committed corpus stays as it is) and a crash
 # to FUZZ_BUILD/artifacts/TARGET/, to be copied into the corpus with its fix.
+# FUZZ_RUNS=N (as `make test` sets it) replaces the time limit by N executions from seed
+# FUZZ_SEED (default 1) and an empty work folder: the same inputs on every machine, so a
+# run that passed here passes in CI.
 set -u
 build=$1
 seconds=$2
@@ -24,7 +27,15 @@ for t in "$@"; do
         echo "fuzz $t: $(ls "$corpus" | wc -l) corpus inputs replayed, status $status"
         continue
     fi
-    "$bin" -max_total_time="$seconds" -max_len=65536 -timeout=30 -rss_limit_mb=2048 \
+    if [ -n "${FUZZ_RUNS:-}" ]; then
+        rm -rf "$work"
+        mkdir -p "$work"
+        limit="-runs=$FUZZ_RUNS -seed=${FUZZ_SEED:-1}"
+    else
+        limit="-max_total_time=$seconds"
+    fi
+    # shellcheck disable=SC2086
+    "$bin" $limit -max_len=65536 -timeout=30 -rss_limit_mb=2048 \
         -print_final_stats=1 -artifact_prefix="$art" "$work" "$corpus" \
         2>"$build/fuzz_$t.log"
     rc=$?
@@ -35,7 +46,7 @@ for t in "$@"; do
         echo "fuzz $t: FAILED (artifacts in $art)"
         status=1
     else
-        echo "fuzz $t: clean for $seconds s"
+        echo "fuzz $t: clean ($(echo $limit | sed 's/-max_total_time=\([0-9]*\)/\1 s/'))"
     fi
 done
 exit $status
