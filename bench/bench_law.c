@@ -11,25 +11,12 @@
 #include <time.h>
 
 #include "avanet/law.h"
+#include "../tests/unit/law_fixture.h"
 
 static double now_s(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static av_layer bench_layer(double eta, double alpha, double sf) {
-    av_layer l;
-    memset(&l, 0, sizeof l);
-    l.thickness_m = 0.6;
-    l.density_kg_m3 = 300;
-    l.coordination = 3.5;
-    l.grain_diameter_m = 0.002;
-    l.ice.young_pa = 9e9;
-    l.ice.viscosity_pa_s = eta;
-    l.ice.exponent = alpha;
-    l.ice.failure_stress_pa = sf;
-    return l;
 }
 
 /* Cyclic shear, small enough to stay bounded; dt of the order of the flow time. Or
@@ -62,7 +49,7 @@ static double rate(const av_law *law, av_point *p, int creep, int with_break, do
 
 static void run(const char *name, double eta, double alpha, double sf, int pre_break, int creep) {
     av_quad *q = av_quad_new(8, 8, 0.0);
-    av_layer layer = bench_layer(eta, alpha, sf);
+    av_layer layer = fixture_layer(9e9, eta, alpha, sf, 0.0);
     av_law law;
     av_point p;
     if (!q || av_law_init(&law, &layer, q) != AV_OK || av_point_init(&law, &p) != AV_OK) {

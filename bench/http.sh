@@ -11,25 +11,8 @@ DUR=${AVANET_BENCH_DURATION:-10s}
 tmp=$(mktemp -d)
 trap 'kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT
 
-"$BIN" serve --port 0 --db "$tmp/bench.db" --web "$tmp/none" --cases "$tmp/none" \
-    --workers 1 2>"$tmp/log" &
-pid=$!
-port=""
-for _ in $(seq 100); do
-    port=$(sed -n 's/.*listening on http:\/\/[^:]*:\([0-9]*\).*/\1/p' "$tmp/log")
-    [ -n "$port" ] && break
-    sleep 0.1
-done
-[ -n "$port" ] || { cat "$tmp/log"; exit 1; }
-base="http://127.0.0.1:$port"
-
-job=$(curl -s -H 'Content-Type: application/json' --data-binary @"$DESIGN" \
-    "$base/api/v1/designs" | sed -n 's/.*"job":\([0-9]*\).*/\1/p')
-for _ in $(seq 600); do
-    curl -s "$base/api/v1/jobs/$job" | grep -q '"status":"done"' && break
-    sleep 0.5
-done
-curl -s "$base/api/v1/jobs/$job" | grep -q '"status":"done"' || { echo "job $job not done"; exit 1; }
+. scripts/serve-one-job.sh
+serve_one_job "$BIN" "$DESIGN"
 
 cat >"$tmp/post.lua" <<LUA
 wrk.method = "POST"

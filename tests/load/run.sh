@@ -12,23 +12,8 @@ CONN=${AVANET_LOAD_CONNECTIONS:-200}
 tmp=$(mktemp -d)
 trap 'kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT
 
-"$BIN" serve --listen 127.0.0.1 --port 0 --db "$tmp/load.db" --web "$tmp/none" \
-    --cases "$tmp/none" --workers 1 2>"$tmp/log" &
-pid=$!
-port=""
-for _ in $(seq 100); do
-    port=$(sed -n 's/.*listening on http:\/\/[^:]*:\([0-9]*\).*/\1/p' "$tmp/log")
-    [ -n "$port" ] && break
-    sleep 0.1
-done
-[ -n "$port" ] || { cat "$tmp/log"; exit 1; }
-base="http://127.0.0.1:$port"
-job=$(curl -s -H 'Content-Type: application/json' --data-binary @"$DESIGN" \
-    "$base/api/v1/designs" | sed -n 's/.*"job":\([0-9]*\).*/\1/p')
-for _ in $(seq 600); do
-    curl -s "$base/api/v1/jobs/$job" | grep -q '"status":"done"' && break
-    sleep 0.2
-done
+. scripts/serve-one-job.sh
+serve_one_job "$BIN" "$DESIGN"
 rss() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$pid/status"; }
 before=$(rss)
 /usr/bin/python3 tests/load/load.py "$port" "$job" "$DESIGN" --connections "$CONN" \
