@@ -10,7 +10,8 @@ from avanet_daemon import REPO, load_design, variant
 
 FAST = load_design("column")
 NET = load_design("two_span")
-MEDIUM = variant(NET, duration_s=NET["simulation"]["duration_s"] * 3, name="medium")
+# long enough to be caught running, short enough for four of them in a test
+MEDIUM = variant(NET, duration_s=NET["simulation"]["duration_s"] * 1000, name="medium")
 
 
 def integrity(db):
