@@ -66,9 +66,10 @@ build: deps
 # same suites under ASan+UBSan and ThreadSanitizer, the CLI under valgrind, and each fuzz
 # target for a fixed, seeded number of executions (mk/reliability.mk, scripts/fuzz.sh).
 FUZZ_RUNS_CI ?= 800000
+# The plain suites run last, so the run ends on their summary line.
 test: deps
-	@$(MAKE) --no-print-directory check
 	@$(MAKE) --no-print-directory test-reliability FUZZ_RUNS=$(FUZZ_RUNS_CI)
+	@$(MAKE) --no-print-directory check
 
 check: $(BIN) $(UNIT_BIN) format-check
 	@sh tests/run.sh $(BUILD)
