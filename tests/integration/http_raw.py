@@ -19,6 +19,22 @@ class RawResponse:
         return self.headers.get(name.lower())
 
 
+def receive(s, read_all=True):
+    """What the server sends on socket s until it closes (or its first piece only)."""
+    chunks = []
+    while True:
+        try:
+            c = s.recv(65536)
+        except ConnectionResetError:
+            break
+        if not c:
+            break
+        chunks.append(c)
+        if not read_all:
+            break
+    return b"".join(chunks)
+
+
 def send(port, method, target, headers=None, body=b"", slow=None, timeout=30):
     """Send one request; headers is a dict (Content-Length is added unless given). slow:
     send the body in pieces of this many bytes, 20 ms apart. Returns a RawResponse, or
@@ -42,15 +58,7 @@ def send(port, method, target, headers=None, body=b"", slow=None, timeout=30):
                 s.sendall(head + body)
         except (BrokenPipeError, ConnectionResetError):
             pass  # answered and closed before the body was through: read the answer
-        data = b""
-        while True:
-            try:
-                c = s.recv(65536)
-            except ConnectionResetError:
-                break
-            if not c:
-                break
-            data += c
+        data = receive(s)
     finally:
         s.close()
     if not data:

@@ -6,6 +6,7 @@ import socket
 import time
 
 from avanet_daemon import assert_error, load_design, variant
+from http_raw import receive
 
 FAST = load_design("column")
 NET = load_design("two_span")
@@ -78,18 +79,7 @@ def raw(port, data, read_all=True):
             s.sendall(data)
         except (BrokenPipeError, ConnectionResetError):
             pass  # the server may answer and close before the body is through
-        chunks = []
-        while True:
-            try:
-                c = s.recv(65536)
-            except ConnectionResetError:
-                break
-            if not c:
-                break
-            chunks.append(c)
-            if not read_all:
-                break
-        return b"".join(chunks)
+        return receive(s, read_all)
     finally:
         s.close()
 
