@@ -170,6 +170,12 @@ def test_connections_beyond_the_per_address_limit_are_closed(serve):
     d = serve()
     held = [socket.create_connection(("127.0.0.1", d.port), timeout=10) for _ in range(64)]
     try:
+        # The pool's threads accept in parallel: only a connection that has been answered is
+        # surely counted, so each held one is answered once (and kept alive) before the extra.
+        for s in held:
+            s.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n")
+        for s in held:
+            assert s.recv(4096).startswith(b"HTTP/1.1 200")
         extra = socket.create_connection(("127.0.0.1", d.port), timeout=10)
         try:
             extra.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n")
