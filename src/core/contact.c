@@ -7,6 +7,14 @@
  * from that constraint. A cell that would pull the node upslope (R < 0) leaves it. A cell
  * already downstream of a node when it comes under it has passed through the mesh. Cells
  * under a fixed node are blocked, like those upstream of a pole.
+ *
+ * The snow held by a node shears against the free snow beside it at the edge of the
+ * node's section, not at the held cell's centre: as on a pole's side (poles.c), a face
+ * between a held cell and a free one takes as its distance the free cell's distance to the
+ * section's edge. Without it the held area would be the whole cells whose centres fall in
+ * the section, between one cell narrower and one cell wider than the section as the grid
+ * slides under the nodes, an error of the first order in the cell size that changes sign
+ * from one grid to the next.
  */
 #include <math.h>
 
@@ -39,6 +47,36 @@ static int owner_of(const av_model *m, int c, const double (*x)[3]) {
     return owner;
 }
 
+static int held_by_node(const av_model *m, int c) {
+    return m->blocked[c] == 2 || (!m->blocked[c] && m->contact[c] == AV_CELL_TOUCH);
+}
+
+/* Distances of the faces between held cells and free ones, to the edge of the section. */
+static void section_faces(av_model *m) {
+    double half = 0.5 * m->scene->net.contact_size_m;
+    for (int i = 0; i < m->n_faces; i++) {
+        av_face *f = &m->faces[i];
+        if (f->kind != AV_FACE_SIDE && f->kind != AV_FACE_UP) continue;
+        f->dist_m = f->dist0_m;
+        int ha = held_by_node(m, f->a), hb = held_by_node(m, f->b);
+        if (ha == hb) continue;
+        int held = ha ? f->a : f->b, open = ha ? f->b : f->a, j = m->cell_node[held];
+        if (m->blocked[open] || m->cell_node[open] == j) continue; /* no edge between them */
+        double free_gap, centre_gap;
+        if (f->kind == AV_FACE_SIDE) {
+            /* the open cell's centre beside the held one's, across a periodic wrap too */
+            double xo = av_cell_x2(m, held) + (open == f->b ? m->w_e : -m->w_e);
+            free_gap = fabs(xo - m->x[j][1]) - half;
+            centre_gap = m->w_e;
+        } else {
+            double zo = av_cell_x3(m, open);
+            free_gap = fabs(zo - m->x[j][2]) - half;
+            centre_gap = fabs(zo - av_cell_x3(m, held));
+        }
+        if (free_gap > 0.0) f->dist_m = av_wall_dist(f->dist0_m, free_gap, centre_gap);
+    }
+}
+
 void av_contact_refresh(av_model *m) {
     if (!m->has_net) return;
     double t0 = av_now();
@@ -67,6 +105,7 @@ void av_contact_refresh(av_model *m) {
         }
         m->cell_node[c] = j;
     }
+    section_faces(m);
     m->fx_time[AV_FX_CONTACT] += av_now() - t0;
 }
 

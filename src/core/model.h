@@ -52,6 +52,7 @@ typedef struct av_face {
     int law;         /* index of the layer whose law the face takes */
     double area_m2;  /* L w_e (normal x3) or L h_e (normal x2) */
     double dist_m;   /* distance the strain is taken over (d or d_eff) */
+    double dist0_m;  /* dist_m of the grid and the poles, before any net section's edge */
     av_point pt;     /* material state at the start of the current step */
     double d12, d13; /* strain increment of the current trial */
     double force_n;  /* shear force on a (and -force on b) of the current trial */
@@ -134,6 +135,15 @@ static inline double av_cell_x2(const av_model *m, int c) {
 }
 static inline double av_cell_x3(const av_model *m, int c) {
     return m->row_z[c % m->n3];
+}
+
+/* Distance of a face whose no-slip side is a wall (a pole's side, a net section's edge)
+ * lying free_gap from the free cell's centre, the cells' centres being centre_gap apart:
+ * the centre distance scaled to the wall, kept between a quarter and the whole of it so
+ * that a wall just beside a free centre cannot make the face arbitrarily stiff. */
+static inline double av_wall_dist(double dist, double free_gap, double centre_gap) {
+    double d = dist * free_gap / centre_gap;
+    return d < 0.25 * dist ? 0.25 * dist : d > dist ? dist : d;
 }
 
 /* --- snow.c: shear faces --- */

@@ -18,12 +18,6 @@
 
 #include "model.h"
 
-/* Centre distance scaled to the free cell's distance to the pole's side, within bounds. */
-static double to_pole(double dist, double free_gap, double centre_gap) {
-    double d = dist * free_gap / centre_gap;
-    return fmin(dist, fmax(0.25 * dist, d));
-}
-
 /* Faces between a blocked cell of pole p and a free neighbour: the distance to the pole. */
 static void pole_faces(av_model *m) {
     const av_scene *s = m->scene;
@@ -37,14 +31,14 @@ static void pole_faces(av_model *m) {
         if (f->kind == AV_FACE_UP) {
             /* only the top of a pole has a free cell above a blocked one */
             double zb = av_cell_x3(m, blocked), zo = av_cell_x3(m, open);
-            f->dist_m = to_pole(f->dist_m, zo - pole->height_m, zo - zb);
+            f->dist_m = av_wall_dist(f->dist_m, zo - pole->height_m, zo - zb);
             continue;
         }
         /* side: +1 when the open cell is the right-hand one (periodic wrap included) */
         double dir = open == f->b ? 1.0 : -1.0;
         double xb = av_cell_x2(m, blocked);
         double edge = dir * (pole->x2_m - xb) + 0.5 * pole->width_m; /* from xb to the side */
-        f->dist_m = to_pole(f->dist_m, m->w_e - edge, m->w_e);
+        f->dist_m = av_wall_dist(f->dist_m, m->w_e - edge, m->w_e);
     }
 }
 

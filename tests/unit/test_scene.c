@@ -328,6 +328,53 @@ static void test_paper_stencil_checkerboard(void **state) {
     assert_true(paper <= 1e-9 * compact);
 }
 
+/* Face of the given kind between cells a and b, or NULL. */
+static const av_face *face_between(const av_model *m, av_face_kind kind, int a, int b) {
+    for (int i = 0; i < m->n_faces; i++)
+        if (m->faces[i].kind == kind && m->faces[i].a == a && m->faces[i].b == b)
+            return &m->faces[i];
+    return NULL;
+}
+
+/* The snow held under a fixed anchor shears against the free snow at the edge of the
+ * anchor's section. two_span with 4 cm cells: the anchor at x2 = 2 m on the ground owns
+ * the section [1.925, 2.075] x [-0.075, 0.075] m; the columns centred at 1.94 ... 2.06 m
+ * and the rows centred at 0.02 and 0.06 m are held, so the free cells centred at
+ * x2 = 1.90 m and x3 = 0.10 m lie 2.5 cm from the edges, not the 4 cm between centres. */
+static void test_section_edge_distance(void **state) {
+    (void)state;
+    cJSON *d = load("cases/reference/two_span.json");
+    set_number(section(d, "simulation"), "cell_m", 0.04);
+    av_scene s;
+    av_errors e;
+    av_errors_init(&e);
+    assert_int_equal(av_design_from_json(d, &s, &e), AV_OK);
+    av_errors_free(&e);
+    av_model m;
+    char msg[256];
+    assert_int_equal(av_model_build(&m, &s, msg, sizeof msg), AV_OK);
+    assert_int_equal(m.n2, 150);
+    assert_int_equal(m.n3, 20);
+    av_contact_refresh(&m);
+    int n3 = m.n3, left = 47, held = 48;
+    assert_int_equal(m.blocked[held * n3], 2);
+    assert_int_equal(m.blocked[held * n3 + 1], 2);
+    assert_int_equal(m.blocked[held * n3 + 2], 0);
+    assert_int_equal(m.blocked[left * n3], 0);
+    const av_face *side = face_between(&m, AV_FACE_SIDE, left * n3, held * n3);
+    const av_face *up = face_between(&m, AV_FACE_UP, held * n3 + 1, held * n3 + 2);
+    const av_face *free_side = face_between(&m, AV_FACE_SIDE, (left - 1) * n3, left * n3);
+    assert_non_null(side);
+    assert_non_null(up);
+    assert_non_null(free_side);
+    assert_true(fabs(side->dist_m - 0.025) < 1e-12);
+    assert_true(fabs(up->dist_m - 0.025) < 1e-12);
+    assert_true(fabs(free_side->dist_m - 0.04) < 1e-12);
+    av_model_release(&m);
+    av_scene_release(&s);
+    cJSON_Delete(d);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_column_creep_one_layer),
@@ -338,6 +385,7 @@ int main(void) {
         cmocka_unit_test(test_symmetry),
         cmocka_unit_test(test_dynamic_matches_quasistatic),
         cmocka_unit_test(test_paper_stencil_checkerboard),
+        cmocka_unit_test(test_section_edge_distance),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
 }
