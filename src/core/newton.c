@@ -2,9 +2,24 @@
  * newton.c — Newton iterations on the equilibrium of one creep step (DESIGN.md section 6,
  * "known remedies"): the tangent of the whole scene — snow faces, ground (stick), net
  * wires (axial plus geometric stiffness of taut wires), contacts through the shared
- * unknowns — is symmetric and, regularised, positive definite. With the unknowns ordered
- * across the slope it is banded (a wire or a face couples only neighbours in x2), so GSL's
- * banded Cholesky factors it at a cost linear in the number of unknowns.
+ * unknowns — is symmetric and, regularised, positive definite.
+ *
+ * It is solved by block elimination, not as one band: a wire spans 0.25-0.5 m across the
+ * slope, so with cells and nodes in one order across the slope the band would hold every
+ * cell of that span and the factorisation would cost cells x (cells across a wire)^2.
+ * The unknowns fall into three parts:
+ *   - snow: free cells not tied to a node, ordered across the slope (band ~ n3, the rows);
+ *   - net: node unknowns not coupled to a snow cell, ordered by the node's place (band:
+ *     the node unknowns within a wire's span);
+ *   - links: node unknowns a free cell pushes on (a tied cell's face to its free
+ *     neighbour), and cells coupled across a periodic side, which would span the band.
+ * Snow and net do not couple each other, so with L L^T the banded Cholesky of each part
+ * and W = L^-1 B its coupling to the links, the links solve the dense Schur complement
+ * S = C - W_snow^T W_snow - W_net^T W_net (only links a part touches need a solve), and
+ * each part is back-substituted. The snow block and its W stay the same while the bond
+ * law is linear, no ground face changes between stick and slip and lambda stays put, so
+ * each part keeps its factor while its assembled block and coupling are bitwise the same:
+ * the iterates are those of a fresh factorisation.
  *
  * A cable net has no stiffness across a slack wire, so the tangent is regularised in the
  * Levenberg-Marquardt way with the stiffness bound of dynamic relaxation: K + lambda D,
@@ -12,6 +27,8 @@
  * does. A step that cannot be made to converge ends with AV_ENOCONV, and the caller falls
  * back to dynamic relaxation (relax.h) from the best state found.
  */
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_cblas.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
@@ -24,12 +41,6 @@
 #define AV_NEWTON_LAMBDA0 1e-8
 #define AV_NEWTON_LAMBDA_MAX 1e3
 #define AV_NEWTON_BACKTRACK 12
-
-typedef struct band {
-    int p;
-    int *pos; /* band position of each unknown */
-    gsl_matrix *ab;
-} band;
 
 typedef struct keyed {
     double x2; /* place across the slope */
@@ -89,39 +100,364 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx) {
     }
 }
 
+enum { PART_SNOW, PART_NET, PART_LINK };
+
+/* Entries of a banded part's coupling to the links, as assembled (duplicates add up). */
+typedef struct coupling {
+    int len, cap;
+    int *row, *link; /* position in the part, index of the link */
+    double *v;
+} coupling;
+
+/* One banded part: its unknowns in band order, the regularised block, its banded
+ * Cholesky factor and, one row per link it touches, (L^-1 B)^T of its coupling B. */
+typedef struct part {
+    int n, p;         /* unknowns; half bandwidth allocated (only ever widened) */
+    int *dof;         /* unknown at each band position */
+    gsl_matrix *next; /* the block being assembled */
+    gsl_matrix *raw;  /* the block ab is the factor of */
+    gsl_matrix *ab;
+    int factored; /* ab, wt, g belong to raw and last */
+    coupling cur, last;
+    int nc;         /* links the part couples to */
+    int *link;      /* link of each row of wt */
+    int *slot;      /* row of wt of each link, -1 if none */
+    gsl_matrix *wt; /* nc x n */
+    gsl_matrix *g;  /* W^T W, lower triangle */
+    double *z, *t;  /* scratch: n, nc */
+} part;
+
+typedef struct tangent {
+    unsigned char *kind; /* PART_* of each unknown */
+    int *idx;            /* its position in its part, or its link index */
+    double *x2;          /* its place across the slope */
+    double half_width;
+    part part[2];
+    int need[2]; /* half bandwidth of each part in the current tangent */
+    int n_link;
+    int *link_dof;
+    gsl_matrix *s; /* links' block, then its Schur complement and its factor */
+    gsl_vector *xs;
+    int err;
+} tangent;
+
+static int coupling_add(coupling *c, int row, int link, double v) {
+    if (c->len == c->cap) {
+        int cap = c->cap ? 2 * c->cap : 64;
+        int *r = realloc(c->row, sizeof(int) * (size_t)cap);
+        if (r) c->row = r;
+        int *l = realloc(c->link, sizeof(int) * (size_t)cap);
+        if (l) c->link = l;
+        double *e = realloc(c->v, sizeof(double) * (size_t)cap);
+        if (e) c->v = e;
+        if (!r || !l || !e) return AV_ENOMEM;
+        c->cap = cap;
+    }
+    c->row[c->len] = row;
+    c->link[c->len] = link;
+    c->v[c->len++] = v;
+    return AV_OK;
+}
+
+static int coupling_same(const coupling *a, const coupling *b) {
+    size_t n = (size_t)a->len;
+    return a->len == b->len && (n == 0 || (!memcmp(a->row, b->row, sizeof(int) * n) &&
+                                           !memcmp(a->link, b->link, sizeof(int) * n) &&
+                                           !memcmp(a->v, b->v, sizeof(double) * n)));
+}
+
+static void coupling_free(coupling *c) {
+    free(c->row);
+    free(c->link);
+    free(c->v);
+}
+
+static void part_free(part *pt) {
+    if (pt->next) gsl_matrix_free(pt->next);
+    if (pt->raw) gsl_matrix_free(pt->raw);
+    if (pt->ab) gsl_matrix_free(pt->ab);
+    if (pt->wt) gsl_matrix_free(pt->wt);
+    if (pt->g) gsl_matrix_free(pt->g);
+    coupling_free(&pt->cur);
+    coupling_free(&pt->last);
+    free(pt->dof);
+    free(pt->link);
+    free(pt->slot);
+    free(pt->z);
+    free(pt->t);
+}
+
+static void tangent_free(tangent *t) {
+    for (int q = 0; q < 2; q++)
+        part_free(&t->part[q]);
+    if (t->s) gsl_matrix_free(t->s);
+    if (t->xs) gsl_vector_free(t->xs);
+    free(t->kind);
+    free(t->idx);
+    free(t->x2);
+    free(t->link_dof);
+}
+
+/* A node unknown a free cell pushes on becomes a link, so that snow and net do not couple;
+ * so does the right-hand end of a coupling longer than half the width (the periodic wrap),
+ * which would make its part's band as wide as the part. */
+static void classify(void *ctx, int i, int j, double v) {
+    (void)v;
+    tangent *t = ctx;
+    if (i == j) return;
+    if (t->kind[i] == PART_SNOW && t->kind[j] == PART_NET) t->kind[j] = PART_LINK;
+    if (t->kind[j] == PART_SNOW && t->kind[i] == PART_NET) t->kind[i] = PART_LINK;
+    if (fabs(t->x2[i] - t->x2[j]) > t->half_width) t->kind[t->x2[i] > t->x2[j] ? i : j] = PART_LINK;
+}
+
 static void widen(void *ctx, int i, int j, double v) {
     (void)v;
-    band *b = ctx;
-    int d = abs(b->pos[i] - b->pos[j]);
-    if (d > b->p) b->p = d;
+    tangent *t = ctx;
+    int q = t->kind[i];
+    if (q == PART_LINK || q != t->kind[j]) return;
+    int d = abs(t->idx[i] - t->idx[j]);
+    if (d > t->need[q]) t->need[q] = d;
 }
 
 static void accumulate(void *ctx, int i, int j, double v) {
-    band *b = ctx;
-    int pi = b->pos[i], pj = b->pos[j];
-    int lo = pi < pj ? pi : pj, hi = pi < pj ? pj : pi;
-    double *e = gsl_matrix_ptr(b->ab, (size_t)lo, (size_t)(hi - lo));
-    *e += v;
+    tangent *t = ctx;
+    int qi = t->kind[i], qj = t->kind[j], a = t->idx[i], b = t->idx[j];
+    if (qi == PART_LINK && qj == PART_LINK) {
+        *gsl_matrix_ptr(t->s, (size_t)(a > b ? a : b), (size_t)(a > b ? b : a)) += v;
+    } else if (qi == PART_LINK || qj == PART_LINK) {
+        part *pt = &t->part[qi == PART_LINK ? qj : qi];
+        int rc =
+            qi == PART_LINK ? coupling_add(&pt->cur, b, a, v) : coupling_add(&pt->cur, a, b, v);
+        if (rc != AV_OK) t->err = rc;
+    } else if (qi == qj) {
+        int lo = a < b ? a : b, hi = a < b ? b : a;
+        *gsl_matrix_ptr(t->part[qi].next, (size_t)lo, (size_t)(hi - lo)) += v;
+    } else {
+        t->err = AV_ENOCONV; /* snow coupled to net: classify() missed a coupling */
+    }
 }
 
-/* Band positions: unknowns sorted by their place across the slope. */
-static int order(av_model *m, band *b) {
+/* The parts of the unknowns and their orders (fixed for the solve: the unknowns and their
+ * couplings change only with the contacts, between solves). */
+static int order(av_model *m, tangent *t) {
     int n = m->n_dof;
-    keyed *k = malloc(sizeof(keyed) * (size_t)(n + 1));
-    if (!k) return AV_ENOMEM;
-    for (int i = 0; i < n; i++)
-        k[i] = (keyed){0.0, i};
+    size_t n1 = (size_t)(n + 1);
+    t->kind = malloc(n1);
+    t->idx = malloc(sizeof(int) * n1);
+    t->x2 = malloc(sizeof(double) * n1);
+    t->link_dof = malloc(sizeof(int) * n1);
+    keyed *k = malloc(sizeof(keyed) * n1);
+    int rc = AV_ENOMEM;
+    if (!t->kind || !t->idx || !t->x2 || !t->link_dof || !k) goto done;
+    for (int i = 0; i < n; i++) {
+        t->kind[i] = PART_SNOW;
+        t->x2[i] = 0.0;
+    }
     for (int c = 0; c < m->n_cells; c++)
-        if (m->cell_dof[c] >= 0) k[m->cell_dof[c]].x2 = av_cell_x2(m, c);
+        if (m->cell_dof[c] >= 0) t->x2[m->cell_dof[c]] = av_cell_x2(m, c);
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)
             for (int d = 0; d < 3; d++)
-                if (m->node_dof[j][d] >= 0) k[m->node_dof[j][d]].x2 = m->x[j][1];
+                if (m->node_dof[j][d] >= 0) {
+                    t->kind[m->node_dof[j][d]] = PART_NET;
+                    t->x2[m->node_dof[j][d]] = m->x[j][1];
+                }
     }
-    qsort(k, (size_t)n, sizeof(keyed), by_place);
+    t->half_width = 0.5 * m->n2 * m->w_e;
+    visit_tangent(m, classify, t);
+    t->n_link = 0;
     for (int i = 0; i < n; i++)
-        b->pos[k[i].dof] = i;
+        if (t->kind[i] == PART_LINK) {
+            t->idx[i] = t->n_link;
+            t->link_dof[t->n_link++] = i;
+        }
+    size_t nl1 = (size_t)t->n_link + 1;
+    for (int q = 0; q < 2; q++) {
+        part *pt = &t->part[q];
+        for (int i = 0; i < n; i++)
+            if (t->kind[i] == q) k[pt->n++] = (keyed){t->x2[i], i};
+        qsort(k, (size_t)pt->n, sizeof(keyed), by_place);
+        pt->dof = malloc(sizeof(int) * ((size_t)pt->n + 1));
+        pt->z = malloc(sizeof(double) * ((size_t)pt->n + 1));
+        pt->link = malloc(sizeof(int) * nl1);
+        pt->slot = malloc(sizeof(int) * nl1);
+        pt->t = malloc(sizeof(double) * nl1);
+        if (!pt->dof || !pt->z || !pt->link || !pt->slot || !pt->t) goto done;
+        for (int s = 0; s < pt->n; s++) {
+            pt->dof[s] = k[s].dof;
+            t->idx[k[s].dof] = s;
+        }
+    }
+    if (t->n_link > 0) {
+        t->s = gsl_matrix_alloc((size_t)t->n_link, (size_t)t->n_link);
+        t->xs = gsl_vector_alloc((size_t)t->n_link);
+        if (!t->s || !t->xs) goto done;
+    }
+    rc = AV_OK;
+done:
     free(k);
+    return rc;
+}
+
+/* Room for a half bandwidth p, the block zeroed for assembly. The buffers are made when
+ * first needed: a solve that takes one step never needs a third one to compare with. */
+static int part_band(part *pt, int p) {
+    if (pt->n == 0) return AV_OK;
+    if (p > pt->p) {
+        gsl_matrix **mats[3] = {&pt->next, &pt->raw, &pt->ab};
+        for (int i = 0; i < 3; i++)
+            if (*mats[i]) {
+                gsl_matrix_free(*mats[i]);
+                *mats[i] = NULL;
+            }
+        pt->p = p;
+        pt->factored = 0;
+    }
+    if (!pt->next) {
+        pt->next = gsl_matrix_calloc((size_t)pt->n, (size_t)pt->p + 1);
+        if (!pt->next) return AV_ENOMEM;
+    } else {
+        gsl_matrix_set_zero(pt->next);
+    }
+    pt->cur.len = 0;
+    return AV_OK;
+}
+
+/* L y = x (or L^T y = x) in place, L the part's banded factor, x from position k on (the
+ * entries before it being zero, so are y's). */
+static void band_tri(const part *pt, CBLAS_TRANSPOSE_t trans, double *x, int k) {
+    const gsl_matrix *ab = pt->ab;
+    cblas_dtbsv(CblasColMajor, CblasLower, trans, CblasNonUnit, pt->n - k, (int)ab->size2 - 1,
+                ab->data + (size_t)k * ab->tda, (int)ab->tda, x + k, 1);
+}
+
+/* Factor the part and form W = L^-1 B and W^T W, unless the block and the coupling are
+ * those of the factor already held. */
+static int part_factor(part *pt, int n_link) {
+    if (pt->n == 0) return AV_OK;
+    size_t bytes = sizeof(double) * pt->next->size1 * pt->next->size2;
+    if (pt->factored && !memcmp(pt->next->data, pt->raw->data, bytes) &&
+        coupling_same(&pt->cur, &pt->last))
+        return AV_OK;
+    gsl_matrix *swap = pt->raw;
+    pt->raw = pt->next;
+    pt->next = swap;
+    coupling c = pt->last;
+    pt->last = pt->cur;
+    pt->cur = c;
+    pt->factored = 0;
+    if (!pt->ab) pt->ab = gsl_matrix_alloc(pt->raw->size1, pt->raw->size2);
+    if (!pt->ab) return AV_ENOMEM;
+    gsl_matrix_memcpy(pt->ab, pt->raw);
+    if (gsl_linalg_cholesky_band_decomp(pt->ab) != GSL_SUCCESS) return AV_ENOCONV;
+    const coupling *b = &pt->last;
+    for (int l = 0; l < n_link; l++)
+        pt->slot[l] = -1;
+    pt->nc = 0;
+    for (int e = 0; e < b->len; e++)
+        if (pt->slot[b->link[e]] < 0) {
+            pt->slot[b->link[e]] = pt->nc;
+            pt->link[pt->nc++] = b->link[e];
+        }
+    if (pt->nc > 0) {
+        if (!pt->wt || pt->wt->size1 != (size_t)pt->nc) {
+            if (pt->wt) gsl_matrix_free(pt->wt);
+            if (pt->g) gsl_matrix_free(pt->g);
+            pt->wt = gsl_matrix_alloc((size_t)pt->nc, (size_t)pt->n);
+            pt->g = gsl_matrix_alloc((size_t)pt->nc, (size_t)pt->nc);
+            if (!pt->wt || !pt->g) {
+                if (pt->wt) gsl_matrix_free(pt->wt);
+                pt->wt = NULL;
+                return AV_ENOMEM;
+            }
+        }
+        gsl_matrix_set_zero(pt->wt);
+        for (int e = 0; e < b->len; e++)
+            *gsl_matrix_ptr(pt->wt, (size_t)pt->slot[b->link[e]], (size_t)b->row[e]) += b->v[e];
+        for (int a = 0; a < pt->nc; a++) {
+            double *row = gsl_matrix_ptr(pt->wt, (size_t)a, 0);
+            int k = 0;
+            while (k < pt->n && row[k] == 0.0)
+                k++;
+            if (k < pt->n) band_tri(pt, CblasNoTrans, row, k);
+        }
+        gsl_blas_dsyrk(CblasLower, CblasNoTrans, 1.0, pt->wt, 0.0, pt->g);
+    }
+    pt->factored = 1;
+    return AV_OK;
+}
+
+/* Solve (K + lambda D) dx = r at the current trial; dx into step. */
+static int newton_step(av_model *m, av_work *w, tangent *t, double lambda, double *step) {
+    t->need[0] = t->need[1] = 0;
+    visit_tangent(m, widen, t);
+    for (int q = 0; q < 2; q++)
+        if (part_band(&t->part[q], t->need[q]) != AV_OK) return AV_ENOMEM;
+    if (t->s) gsl_matrix_set_zero(t->s);
+    t->err = AV_OK;
+    visit_tangent(m, accumulate, t);
+    if (t->err != AV_OK) return t->err;
+    av_dof_stiffness(m, w->x, w->k);
+    for (int i = 0; i < m->n_dof; i++) {
+        size_t a = (size_t)t->idx[i];
+        double *d = t->kind[i] == PART_LINK ? gsl_matrix_ptr(t->s, a, a)
+                                            : gsl_matrix_ptr(t->part[t->kind[i]].next, a, 0);
+        *d += lambda * w->k[i];
+    }
+    for (int q = 0; q < 2; q++) {
+        int rc = part_factor(&t->part[q], t->n_link);
+        if (rc != AV_OK) return rc;
+    }
+    /* forward: z = L^-1 r of each part; the links' right-hand side less W^T z */
+    for (int l = 0; l < t->n_link; l++)
+        gsl_vector_set(t->xs, (size_t)l, w->r[t->link_dof[l]]);
+    for (int q = 0; q < 2; q++) {
+        part *pt = &t->part[q];
+        if (pt->n == 0) continue;
+        for (int s = 0; s < pt->n; s++)
+            pt->z[s] = w->r[pt->dof[s]];
+        band_tri(pt, CblasNoTrans, pt->z, 0);
+        if (pt->nc == 0) continue;
+        gsl_vector_view z = gsl_vector_view_array(pt->z, (size_t)pt->n);
+        gsl_vector_view tv = gsl_vector_view_array(pt->t, (size_t)pt->nc);
+        gsl_blas_dgemv(CblasNoTrans, 1.0, pt->wt, &z.vector, 0.0, &tv.vector);
+        for (int a = 0; a < pt->nc; a++) {
+            *gsl_vector_ptr(t->xs, (size_t)pt->link[a]) -= pt->t[a];
+            /* the Schur complement's lower triangle */
+            for (int c = 0; c <= a; c++) {
+                size_t la = (size_t)pt->link[a], lc = (size_t)pt->link[c];
+                *gsl_matrix_ptr(t->s, la > lc ? la : lc, la > lc ? lc : la) -=
+                    gsl_matrix_get(pt->g, (size_t)a, (size_t)c);
+            }
+        }
+    }
+    if (t->n_link > 0) {
+        for (size_t a = 0; a < t->s->size1; a++)
+            for (size_t c = 0; c < a; c++)
+                gsl_matrix_set(t->s, c, a, gsl_matrix_get(t->s, a, c));
+        if (gsl_linalg_cholesky_decomp1(t->s) != GSL_SUCCESS ||
+            gsl_linalg_cholesky_svx(t->s, t->xs) != GSL_SUCCESS)
+            return AV_ENOCONV;
+        for (int l = 0; l < t->n_link; l++)
+            step[t->link_dof[l]] = gsl_vector_get(t->xs, (size_t)l);
+    }
+    /* back: each part's unknowns from L^T x = z - W x_links */
+    for (int q = 0; q < 2; q++) {
+        part *pt = &t->part[q];
+        if (pt->n == 0) continue;
+        if (pt->nc > 0) {
+            for (int a = 0; a < pt->nc; a++)
+                pt->t[a] = gsl_vector_get(t->xs, (size_t)pt->link[a]);
+            gsl_vector_view z = gsl_vector_view_array(pt->z, (size_t)pt->n);
+            gsl_vector_view tv = gsl_vector_view_array(pt->t, (size_t)pt->nc);
+            gsl_blas_dgemv(CblasTrans, -1.0, pt->wt, &tv.vector, 1.0, &z.vector);
+        }
+        band_tri(pt, CblasTrans, pt->z, 0);
+        for (int s = 0; s < pt->n; s++)
+            step[pt->dof[s]] = pt->z[s];
+    }
+    for (int i = 0; i < m->n_dof; i++)
+        if (!isfinite(step[i])) return AV_ENOCONV;
     return AV_OK;
 }
 
@@ -137,36 +473,6 @@ static double norm_max(const double *r, int n) {
     for (int i = 0; i < n; i++)
         s = fmax(s, fabs(r[i]));
     return s;
-}
-
-/* Solve (K + lambda D) dx = r at the current trial; dx into step. */
-static int newton_step(av_model *m, av_work *w, band *b, double lambda, double *step) {
-    b->p = 0;
-    visit_tangent(m, widen, b);
-    size_t n = (size_t)m->n_dof;
-    if (b->ab && (b->ab->size1 != n || b->ab->size2 != (size_t)b->p + 1)) {
-        gsl_matrix_free(b->ab);
-        b->ab = NULL;
-    }
-    if (!b->ab) b->ab = gsl_matrix_alloc(n, (size_t)b->p + 1);
-    if (!b->ab) return AV_ENOMEM;
-    gsl_matrix_set_zero(b->ab);
-    visit_tangent(m, accumulate, b);
-    av_dof_stiffness(m, w->x, w->k);
-    for (int i = 0; i < m->n_dof; i++)
-        *gsl_matrix_ptr(b->ab, (size_t)b->pos[i], 0) += lambda * w->k[i];
-    if (gsl_linalg_cholesky_band_decomp(b->ab) != GSL_SUCCESS) return AV_ENOCONV;
-    gsl_vector *rhs = gsl_vector_alloc(n);
-    if (!rhs) return AV_ENOMEM;
-    for (int i = 0; i < m->n_dof; i++)
-        gsl_vector_set(rhs, (size_t)b->pos[i], w->r[i]);
-    int rc = gsl_linalg_cholesky_band_svx(b->ab, rhs) == GSL_SUCCESS ? AV_OK : AV_ENOCONV;
-    for (int i = 0; i < m->n_dof && rc == AV_OK; i++) {
-        step[i] = gsl_vector_get(rhs, (size_t)b->pos[i]);
-        if (!isfinite(step[i])) rc = AV_ENOCONV;
-    }
-    gsl_vector_free(rhs);
-    return rc;
 }
 
 /* Potential of a face's shear over the step, 2 d A * integral of sigma from 0 to eps:
@@ -237,15 +543,14 @@ static double dot(const double *a, const double *b, int n) {
 
 int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual) {
     int n = m->n_dof, rc = AV_OK;
-    band b = {0};
-    b.pos = malloc(sizeof(int) * (size_t)(n + 1));
+    tangent t = {0};
     double *step = malloc(sizeof(double) * (size_t)(n + 1));
     double *x0 = malloc(sizeof(double) * (size_t)(n + 1));
-    if (!b.pos || !step || !x0) {
+    if (!step || !x0) {
         rc = AV_ENOMEM;
         goto cleanup;
     }
-    rc = order(m, &b);
+    rc = order(m, &t);
     if (rc != AV_OK) goto cleanup;
     rc = av_dof_residual(m, w->x, w->r, w->cell_f);
     if (rc != AV_OK) goto cleanup;
@@ -259,7 +564,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             break;
         }
         ++*iterations;
-        int src = newton_step(m, w, &b, lambda, step);
+        int src = newton_step(m, w, &t, lambda, step);
         if (src == AV_ENOMEM) {
             rc = src;
             break;
@@ -298,8 +603,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         if (lambda > AV_NEWTON_LAMBDA_MAX) break;
     }
 cleanup:
-    if (b.ab) gsl_matrix_free(b.ab);
-    free(b.pos);
+    tangent_free(&t);
     free(step);
     free(x0);
     return rc;
