@@ -102,29 +102,30 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx) {
 
 enum { PART_SNOW, PART_NET, PART_LINK };
 
-/* Entries of a banded part's coupling to the links, as assembled (duplicates add up). */
-typedef struct coupling {
+/* Entries of the tangent in the order they were assembled (duplicates add up): equal
+ * lists give bitwise equal matrices, so a list tells whether a factor still holds at the
+ * cost of the entries, not of the band. */
+typedef struct entries {
     int len, cap;
-    int *row, *link; /* position in the part, index of the link */
+    int *row, *col;
     double *v;
-} coupling;
+} entries;
 
-/* One banded part: its unknowns in band order, the regularised block, its banded
- * Cholesky factor and, one row per link it touches, (L^-1 B)^T of its coupling B. */
+/* One banded part: its unknowns in band order, the banded Cholesky factor of its
+ * regularised block and, one row per link it touches, (L^-1 B)^T of its coupling B. */
 typedef struct part {
-    int n, p;         /* unknowns; half bandwidth allocated (only ever widened) */
-    int *dof;         /* unknown at each band position */
-    gsl_matrix *next; /* the block being assembled */
-    gsl_matrix *raw;  /* the block ab is the factor of */
-    gsl_matrix *ab;
-    int factored; /* ab, wt, g belong to raw and last */
-    coupling cur, last;
-    int nc;         /* links the part couples to */
-    int *link;      /* link of each row of wt */
-    int *slot;      /* row of wt of each link, -1 if none */
-    gsl_matrix *wt; /* nc x n */
-    gsl_matrix *g;  /* W^T W, lower triangle */
-    double *z, *t;  /* scratch: n, nc */
+    int n;
+    int *dof;            /* unknown at each band position */
+    gsl_matrix *ab;      /* the factor of `last`'s block (room for the widest band seen) */
+    int factored;        /* ab, wt and g belong to last and blast */
+    entries cur, last;   /* the block: (band position, band position, value), row <= col */
+    entries bcur, blast; /* its coupling: (band position, link, value) */
+    int nc;              /* links the part couples to */
+    int *link;           /* link of each row of wt */
+    int *slot;           /* row of wt of each link, -1 if none */
+    gsl_matrix *wt;      /* nc x n */
+    gsl_matrix *g;       /* W^T W, lower triangle */
+    double *z, *t;       /* scratch: n, nc */
 } part;
 
 typedef struct tangent {
@@ -133,7 +134,6 @@ typedef struct tangent {
     double *x2;          /* its place across the slope */
     double half_width;
     part part[2];
-    int need[2]; /* half bandwidth of each part in the current tangent */
     int n_link;
     int *link_dof;
     gsl_matrix *s; /* links' block, then its Schur complement and its factor */
@@ -141,45 +141,53 @@ typedef struct tangent {
     int err;
 } tangent;
 
-static int coupling_add(coupling *c, int row, int link, double v) {
-    if (c->len == c->cap) {
-        int cap = c->cap ? 2 * c->cap : 64;
-        int *r = realloc(c->row, sizeof(int) * (size_t)cap);
-        if (r) c->row = r;
-        int *l = realloc(c->link, sizeof(int) * (size_t)cap);
-        if (l) c->link = l;
-        double *e = realloc(c->v, sizeof(double) * (size_t)cap);
-        if (e) c->v = e;
-        if (!r || !l || !e) return AV_ENOMEM;
-        c->cap = cap;
+static void entries_add(tangent *t, entries *e, int row, int col, double v) {
+    if (e->len == e->cap) {
+        int cap = e->cap ? 2 * e->cap : 256;
+        int *r = realloc(e->row, sizeof(int) * (size_t)cap);
+        if (r) e->row = r;
+        int *c = realloc(e->col, sizeof(int) * (size_t)cap);
+        if (c) e->col = c;
+        double *x = realloc(e->v, sizeof(double) * (size_t)cap);
+        if (x) e->v = x;
+        if (!r || !c || !x) {
+            t->err = AV_ENOMEM;
+            return;
+        }
+        e->cap = cap;
     }
-    c->row[c->len] = row;
-    c->link[c->len] = link;
-    c->v[c->len++] = v;
-    return AV_OK;
+    e->row[e->len] = row;
+    e->col[e->len] = col;
+    e->v[e->len++] = v;
 }
 
-static int coupling_same(const coupling *a, const coupling *b) {
+static int entries_same(const entries *a, const entries *b) {
     size_t n = (size_t)a->len;
     return a->len == b->len && (n == 0 || (!memcmp(a->row, b->row, sizeof(int) * n) &&
-                                           !memcmp(a->link, b->link, sizeof(int) * n) &&
+                                           !memcmp(a->col, b->col, sizeof(int) * n) &&
                                            !memcmp(a->v, b->v, sizeof(double) * n)));
 }
 
-static void coupling_free(coupling *c) {
-    free(c->row);
-    free(c->link);
-    free(c->v);
+static void entries_swap(entries *a, entries *b) {
+    entries c = *a;
+    *a = *b;
+    *b = c;
+}
+
+static void entries_free(entries *e) {
+    free(e->row);
+    free(e->col);
+    free(e->v);
 }
 
 static void part_free(part *pt) {
-    if (pt->next) gsl_matrix_free(pt->next);
-    if (pt->raw) gsl_matrix_free(pt->raw);
     if (pt->ab) gsl_matrix_free(pt->ab);
     if (pt->wt) gsl_matrix_free(pt->wt);
     if (pt->g) gsl_matrix_free(pt->g);
-    coupling_free(&pt->cur);
-    coupling_free(&pt->last);
+    entries_free(&pt->cur);
+    entries_free(&pt->last);
+    entries_free(&pt->bcur);
+    entries_free(&pt->blast);
     free(pt->dof);
     free(pt->link);
     free(pt->slot);
@@ -210,28 +218,17 @@ static void classify(void *ctx, int i, int j, double v) {
     if (fabs(t->x2[i] - t->x2[j]) > t->half_width) t->kind[t->x2[i] > t->x2[j] ? i : j] = PART_LINK;
 }
 
-static void widen(void *ctx, int i, int j, double v) {
-    (void)v;
-    tangent *t = ctx;
-    int q = t->kind[i];
-    if (q == PART_LINK || q != t->kind[j]) return;
-    int d = abs(t->idx[i] - t->idx[j]);
-    if (d > t->need[q]) t->need[q] = d;
-}
-
 static void accumulate(void *ctx, int i, int j, double v) {
     tangent *t = ctx;
     int qi = t->kind[i], qj = t->kind[j], a = t->idx[i], b = t->idx[j];
     if (qi == PART_LINK && qj == PART_LINK) {
         *gsl_matrix_ptr(t->s, (size_t)(a > b ? a : b), (size_t)(a > b ? b : a)) += v;
-    } else if (qi == PART_LINK || qj == PART_LINK) {
-        part *pt = &t->part[qi == PART_LINK ? qj : qi];
-        int rc =
-            qi == PART_LINK ? coupling_add(&pt->cur, b, a, v) : coupling_add(&pt->cur, a, b, v);
-        if (rc != AV_OK) t->err = rc;
+    } else if (qi == PART_LINK) {
+        entries_add(t, &t->part[qj].bcur, b, a, v);
+    } else if (qj == PART_LINK) {
+        entries_add(t, &t->part[qi].bcur, a, b, v);
     } else if (qi == qj) {
-        int lo = a < b ? a : b, hi = a < b ? b : a;
-        *gsl_matrix_ptr(t->part[qi].next, (size_t)lo, (size_t)(hi - lo)) += v;
+        entries_add(t, &t->part[qi].cur, a < b ? a : b, a < b ? b : a, v);
     } else {
         t->err = AV_ENOCONV; /* snow coupled to net: classify() missed a coupling */
     }
@@ -299,30 +296,6 @@ done:
     return rc;
 }
 
-/* Room for a half bandwidth p, the block zeroed for assembly. The buffers are made when
- * first needed: a solve that takes one step never needs a third one to compare with. */
-static int part_band(part *pt, int p) {
-    if (pt->n == 0) return AV_OK;
-    if (p > pt->p) {
-        gsl_matrix **mats[3] = {&pt->next, &pt->raw, &pt->ab};
-        for (int i = 0; i < 3; i++)
-            if (*mats[i]) {
-                gsl_matrix_free(*mats[i]);
-                *mats[i] = NULL;
-            }
-        pt->p = p;
-        pt->factored = 0;
-    }
-    if (!pt->next) {
-        pt->next = gsl_matrix_calloc((size_t)pt->n, (size_t)pt->p + 1);
-        if (!pt->next) return AV_ENOMEM;
-    } else {
-        gsl_matrix_set_zero(pt->next);
-    }
-    pt->cur.len = 0;
-    return AV_OK;
-}
-
 /* L y = x (or L^T y = x) in place, L the part's banded factor, x from position k on (the
  * entries before it being zero, so are y's). */
 static void band_tri(const part *pt, CBLAS_TRANSPOSE_t trans, double *x, int k) {
@@ -331,33 +304,36 @@ static void band_tri(const part *pt, CBLAS_TRANSPOSE_t trans, double *x, int k) 
                 ab->data + (size_t)k * ab->tda, (int)ab->tda, x + k, 1);
 }
 
-/* Factor the part and form W = L^-1 B and W^T W, unless the block and the coupling are
- * those of the factor already held. */
+/* Factor the part's block and form W = L^-1 B and W^T W, unless the block and the coupling
+ * are those of the factor already held. */
 static int part_factor(part *pt, int n_link) {
     if (pt->n == 0) return AV_OK;
-    size_t bytes = sizeof(double) * pt->next->size1 * pt->next->size2;
-    if (pt->factored && !memcmp(pt->next->data, pt->raw->data, bytes) &&
-        coupling_same(&pt->cur, &pt->last))
+    if (pt->factored && entries_same(&pt->cur, &pt->last) && entries_same(&pt->bcur, &pt->blast))
         return AV_OK;
-    gsl_matrix *swap = pt->raw;
-    pt->raw = pt->next;
-    pt->next = swap;
-    coupling c = pt->last;
-    pt->last = pt->cur;
-    pt->cur = c;
+    entries_swap(&pt->cur, &pt->last);
+    entries_swap(&pt->bcur, &pt->blast);
     pt->factored = 0;
-    if (!pt->ab) pt->ab = gsl_matrix_alloc(pt->raw->size1, pt->raw->size2);
+    const entries *e = &pt->last, *b = &pt->blast;
+    int p = 0;
+    for (int i = 0; i < e->len; i++)
+        if (e->col[i] - e->row[i] > p) p = e->col[i] - e->row[i];
+    if (pt->ab && pt->ab->size2 < (size_t)p + 1) {
+        gsl_matrix_free(pt->ab);
+        pt->ab = NULL;
+    }
+    if (!pt->ab) pt->ab = gsl_matrix_alloc((size_t)pt->n, (size_t)p + 1);
     if (!pt->ab) return AV_ENOMEM;
-    gsl_matrix_memcpy(pt->ab, pt->raw);
+    gsl_matrix_set_zero(pt->ab);
+    for (int i = 0; i < e->len; i++)
+        *gsl_matrix_ptr(pt->ab, (size_t)e->row[i], (size_t)(e->col[i] - e->row[i])) += e->v[i];
     if (gsl_linalg_cholesky_band_decomp(pt->ab) != GSL_SUCCESS) return AV_ENOCONV;
-    const coupling *b = &pt->last;
     for (int l = 0; l < n_link; l++)
         pt->slot[l] = -1;
     pt->nc = 0;
-    for (int e = 0; e < b->len; e++)
-        if (pt->slot[b->link[e]] < 0) {
-            pt->slot[b->link[e]] = pt->nc;
-            pt->link[pt->nc++] = b->link[e];
+    for (int i = 0; i < b->len; i++)
+        if (pt->slot[b->col[i]] < 0) {
+            pt->slot[b->col[i]] = pt->nc;
+            pt->link[pt->nc++] = b->col[i];
         }
     if (pt->nc > 0) {
         if (!pt->wt || pt->wt->size1 != (size_t)pt->nc) {
@@ -372,8 +348,8 @@ static int part_factor(part *pt, int n_link) {
             }
         }
         gsl_matrix_set_zero(pt->wt);
-        for (int e = 0; e < b->len; e++)
-            *gsl_matrix_ptr(pt->wt, (size_t)pt->slot[b->link[e]], (size_t)b->row[e]) += b->v[e];
+        for (int i = 0; i < b->len; i++)
+            *gsl_matrix_ptr(pt->wt, (size_t)pt->slot[b->col[i]], (size_t)b->row[i]) += b->v[i];
         for (int a = 0; a < pt->nc; a++) {
             double *row = gsl_matrix_ptr(pt->wt, (size_t)a, 0);
             int k = 0;
@@ -389,21 +365,20 @@ static int part_factor(part *pt, int n_link) {
 
 /* Solve (K + lambda D) dx = r at the current trial; dx into step. */
 static int newton_step(av_model *m, av_work *w, tangent *t, double lambda, double *step) {
-    t->need[0] = t->need[1] = 0;
-    visit_tangent(m, widen, t);
     for (int q = 0; q < 2; q++)
-        if (part_band(&t->part[q], t->need[q]) != AV_OK) return AV_ENOMEM;
+        t->part[q].cur.len = t->part[q].bcur.len = 0;
     if (t->s) gsl_matrix_set_zero(t->s);
     t->err = AV_OK;
     visit_tangent(m, accumulate, t);
-    if (t->err != AV_OK) return t->err;
     av_dof_stiffness(m, w->x, w->k);
     for (int i = 0; i < m->n_dof; i++) {
-        size_t a = (size_t)t->idx[i];
-        double *d = t->kind[i] == PART_LINK ? gsl_matrix_ptr(t->s, a, a)
-                                            : gsl_matrix_ptr(t->part[t->kind[i]].next, a, 0);
-        *d += lambda * w->k[i];
+        int a = t->idx[i];
+        if (t->kind[i] == PART_LINK)
+            *gsl_matrix_ptr(t->s, (size_t)a, (size_t)a) += lambda * w->k[i];
+        else
+            entries_add(t, &t->part[t->kind[i]].cur, a, a, lambda * w->k[i]);
     }
+    if (t->err != AV_OK) return t->err;
     for (int q = 0; q < 2; q++) {
         int rc = part_factor(&t->part[q], t->n_link);
         if (rc != AV_OK) return rc;
