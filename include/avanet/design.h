@@ -81,30 +81,31 @@ int av_design_from_json(const cJSON *root, av_scene *scene, av_errors *e);
 char *av_design_canonical(const cJSON *root, av_errors *e);
 
 /**
- * Predicted wall time of solving a scene, in seconds of one core of this reference machine
- * (2-core x86-64, -O2), fitted by `make bench-accuracy` on its sweep runs of 0.02 s to 80 s
- * (bench/accuracy.md, "Cost model"; rms error a factor 1.7 there, worst 2.8). The exponents
- * of the tolerance (-0.35 to +0.33 in successive runs: a Newton solve of a linear step is
- * exact whatever the tolerance) and of the steps (-0.05 to 0.09) are noise, taken as 0:
- *   AV_COST_C x N^(AV_COST_P_SIZE + P AV_COST_P_PERIODIC) x steps^AV_COST_P_STEPS
- *   x max(1, -log10 tol)^AV_COST_P_TOL + AV_COST_STEP_S x N x steps,
- * N = snow cells + net nodes, steps = duration / time step, tol the equilibrium tolerance,
- * P = 1 for periodic sides with a structure (the equilibrium then couples the first and
- * last columns, which the banded factorisation does not see), else 0. The first term is
- * the set-up and factorisation, which the bench's runs (2 to 80 steps) measure; the second
- * is the work of every step, which dominates long runs: 3.4e-7 s per cell and step on a
- * column of 100 cells over 10 000 steps, 1e-6 to 3e-6 in the net scenes' time-step sweeps.
- * Quadrature does not enter: without bond failure the linear law needs no per-direction
- * work. Its use is to budget and refuse absurd designs; a single run may differ from it
- * by the factor the bench reports. The steep exponent is the banded factorisation's: its
- * band spans a whole column of cells or more, so its cost grows with cells x band^2.
+ * Predicted CPU time of running a scene, in seconds of one core of this reference machine
+ * (2-core x86-64, -O2), fitted on the reference scenes at cell_m 0.1, 0.05 and 0.025 m,
+ * cases/example.json at draft, standard and fine, and a column of 100 cells over 10 000
+ * steps (worst a factor 1.3 on those):
+ *   AV_COST_FLOOR_S + AV_COST_SETUP_S x N^AV_COST_P_SIZE
+ *   + AV_COST_STEP_S x N x steps x (1 + AV_COST_NET if there is a net),
+ * N = snow cells + net nodes, steps = duration / time step. The floor is what any run pays
+ * (start, reading the design, writing the result). The second term is the set-up and the
+ * first steps, which start from rest: the snow's banded factorisation costs cells x rows^2,
+ * about N^1.5. The last is the work of the later steps, each warm-started from the last
+ * increment: about one residual per step without a net, while the net's tension-only
+ * wires and contacts take tens of Newton iterations a step. Tolerance and quadrature do
+ * not enter (a Newton solve of a linear step is exact whatever the tolerance; without bond
+ * failure the linear law needs no per-direction work), nor do periodic sides (the columns
+ * coupled across them are eliminated apart, src/core/newton.c). Its use is to budget and
+ * refuse absurd designs: a run whose Newton iterations fall back to dynamic relaxation
+ * (cases/hard: the 5 cm mesh, the paper stencil) takes up to 40 times longer, and halving
+ * the time step of a net scene costs less than twice (two_span at standard: 2-3 times
+ * less than predicted).
  */
-#define AV_COST_C 1.83e-8
-#define AV_COST_P_SIZE 2.45
-#define AV_COST_P_STEPS 0.0
-#define AV_COST_P_TOL 0.0
-#define AV_COST_P_PERIODIC 0.09
-#define AV_COST_STEP_S 2.0e-6
+#define AV_COST_FLOOR_S 0.02
+#define AV_COST_SETUP_S 1.0e-6
+#define AV_COST_P_SIZE 1.38
+#define AV_COST_STEP_S 4.8e-7
+#define AV_COST_NET 31.0
 double av_design_cost_s(const av_scene *scene);
 
 /**

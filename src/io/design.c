@@ -634,11 +634,7 @@ double av_design_cost_s(const av_scene *s) {
     for (int i = 0; i < s->n_layers; i++)
         rows += av_layer_rows(s->layers[i].thickness_m, s->cell_m, av_rve_radius_m(&s->layers[i]));
     double size = rows * n2 + av_design_net_nodes(s);
-    double steps = ceil(s->duration_s / s->time_step_s * (1 - 1e-12));
-    double digits = fmax(-log10(s->tolerance), 1.0);
-    int periodic = s->sides == AV_SIDES_PERIODIC && (s->n_poles > 0 || s->net.present);
-    double p_size = AV_COST_P_SIZE + (periodic ? AV_COST_P_PERIODIC : 0.0);
-    return AV_COST_C * pow(size, p_size) * pow(fmax(steps, 1.0), AV_COST_P_STEPS) *
-               pow(digits, AV_COST_P_TOL) +
-           AV_COST_STEP_S * size * steps;
+    double steps = fmax(ceil(s->duration_s / s->time_step_s * (1 - 1e-12)), 1.0);
+    double per_step = AV_COST_STEP_S * size * (1.0 + (s->net.present ? AV_COST_NET : 0.0));
+    return AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(size, AV_COST_P_SIZE) + per_step * steps;
 }

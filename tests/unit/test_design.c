@@ -312,34 +312,30 @@ static void test_expected_error(void **state) {
     }
 }
 
-/* Cost = C N^a steps^b digits^g + K N steps, N = cells + net nodes, counted by hand. */
+/* Cost = F + S N^a + K N steps (1 + M with a net), N = cells + net nodes, counted by hand. */
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
-    /* one column (periodic, no structure) of 5 rows (1 m / 0.2), 10 steps, tolerance 1e-3 */
+    /* one column (periodic, no structure) of 5 rows (1 m / 0.2), 10 steps */
     load_valid("cases/reference/column_one_layer.json", &s);
     double expect =
-        AV_COST_C * pow(5, AV_COST_P_SIZE) * pow(10, AV_COST_P_STEPS) * pow(3, AV_COST_P_TOL) +
-        AV_COST_STEP_S * 5 * 10;
+        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(5, AV_COST_P_SIZE) + AV_COST_STEP_S * 5 * 10;
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
     /* 30 x 4 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
      * edge, 15 nodes each, 75 in all */
     load_valid("cases/reference/two_span.json", &s);
-    expect = AV_COST_C * pow(120 + 75, AV_COST_P_SIZE) * pow(4, AV_COST_P_STEPS) *
-                 pow(3, AV_COST_P_TOL) +
-             AV_COST_STEP_S * 195 * 4;
+    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(120 + 75, AV_COST_P_SIZE) +
+             AV_COST_STEP_S * 195 * 4 * (1 + AV_COST_NET);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.1;
     assert_true(av_design_cost_s(&s) > coarse);
     av_scene_release(&s);
-    /* periodic sides with poles: 20 x 4 cells, 4 steps, the periodic exponent added */
+    /* periodic sides with poles: 20 x 4 cells, 4 steps, no more than free sides */
     load_valid("cases/reference/poles_only.json", &s);
-    expect = AV_COST_C * pow(80, AV_COST_P_SIZE + AV_COST_P_PERIODIC) * pow(4, AV_COST_P_STEPS) *
-                 pow(3, AV_COST_P_TOL) +
-             AV_COST_STEP_S * 80 * 4;
+    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(80, AV_COST_P_SIZE) + AV_COST_STEP_S * 80 * 4;
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
 }
