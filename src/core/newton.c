@@ -18,8 +18,8 @@
  * S = C - W_snow^T W_snow - W_net^T W_net (only links a part touches need a solve), and
  * each part is back-substituted. The snow block and its W stay the same while the bond
  * law is linear, no ground face changes between stick and slip and lambda stays put, so
- * each part keeps its factor while its assembled block and coupling are bitwise the same:
- * the iterates are those of a fresh factorisation.
+ * each part keeps its factor while the entries its block and coupling are assembled from
+ * are bitwise the same: the iterates are those of a fresh factorisation.
  *
  * A cable net has no stiffness across a slack wire, so the tangent is regularised in the
  * Levenberg-Marquardt way with the stiffness bound of dynamic relaxation: K + lambda D,
