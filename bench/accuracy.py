@@ -62,7 +62,7 @@ SHORT = {
 # The base every sweep varies one knob from, and the levels of each knob, coarse to fine.
 BASE = {"cell_m": 0.1, "time_step_s": 1800.0, "quadrature": [12, 8], "tolerance": 1e-6}
 KNOBS = {
-    "cell_m": [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125],
+    "cell_m": [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125, 0.00625],
     "time_step_s": [7200.0, 3600.0, 1800.0, 900.0, 450.0],
     "quadrature": [[4, 3], [8, 6], [12, 8], [16, 12], [24, 16]],
     "tolerance": [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8],
@@ -148,6 +148,10 @@ def run(binary, design, sim, timeout=None):
         process_s = time.monotonic() - t0
         c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu_s = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
+        # the shipped cost model's estimate (the one the daemon's budget is held against)
+        est = subprocess.run([binary, "validate", path], capture_output=True, text=True)
+        predicted_s = json.loads(est.stdout).get("estimated_cost_s") if est.returncode == 0 \
+            else None
     finally:
         os.unlink(path)
     if out.returncode not in (0, 1):
@@ -161,6 +165,7 @@ def run(binary, design, sim, timeout=None):
         "wall_s": float(n["wall_s"]),
         "process_s": process_s,
         "cpu_s": cpu_s,
+        "predicted_s": predicted_s,
         "periodic_structure": periodic_structure(d),
         "cells": n["cells"],
         "n_cells": n["cells"][0] * n["cells"][1],
@@ -325,7 +330,7 @@ def fit_cost(records, min_s=0.02):
 
 # Work of every step, per cell or node (include/avanet/design.h, AV_COST_STEP_S): the
 # bench's runs are too short to fit it, long runs are dominated by it.
-COST_STEP_S = 2.0e-6
+COST_STEP_S = 4.8e-7
 
 
 def predict_cost(fit, rec):
@@ -832,32 +837,38 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
     w("")
     w("## Cost model")
     w("")
-    w("`av_design_cost_s()` (src/io/design.c): time = c N^a steps^b max(1, -log10 tol)^g "
-      "N^(e P) + K N steps, N = cells + net nodes, P = 1 for periodic sides with a structure "
-      "(else 0), K = %.1e s the work of one step per cell or node (measured on long runs; the "
-      "bench's 2 to 80 steps are too few to fit it). The first term is fitted on "
-      "the solver's own seconds (`numerics.wall_s`; a run also pays about %.3f s CPU to start "
-      "and read and write JSON), least squares in logs over the %d sweep runs with at least "
-      "0.02 s of solving: "
-      "c = %.4g s, a = %.3f, b = %.3f, g = %.3f, e = %.3f; rms error of log(time) %.2f "
-      "(a factor %.2f), worst run off by a factor %.2f." %
-      (COST_STEP_S, fit["floor_s"], fit["points"], fit["c"], fit["p_size"], fit["p_steps"], fit["p_tol"], fit["p_periodic"],
-       fit["rms_log"], math.exp(fit["rms_log"]), fit["max_ratio"]))
+    w("`av_design_cost_s()` (src/io/design.c, constants in include/avanet/design.h) is what "
+      "the daemon holds against its budget and what `avanet validate` and `/api/v1/validate` "
+      "report as `estimated_cost_s`: floor + c N^a + K N steps (1 + net factor), N = cells + "
+      "net nodes. Its estimate against the measured CPU time of every preset run and of the "
+      "finest cell levels of each scene:")
     w("")
-    w("Predicted against measured for every preset run (the model's constants in "
-      "include/avanet/design.h are these, rounded):")
-    w("")
-    w("| scene | preset | cells | net nodes | steps | measured solver s | predicted s | ratio |")
+    w("| scene | run | cells | net nodes | steps | measured CPU s | predicted s | ratio |")
     w("|---|---|---|---|---|---|---|---|")
+    ratios = []
     for s in scenes:
-        for p in PRESETS:
-            r = s["presets"][p]
-            if r["status"] != "ok":
+        rows = [(p, s["presets"][p]) for p in PRESETS]
+        rows += [("cell %g m" % r["value"], r) for r in s["sweeps"]["cell_m"][-2:]]
+        for label, r in rows:
+            if r["status"] != "ok" or not r.get("predicted_s"):
                 continue
-            pred = predict_cost(fit, r)
+            ratio = r["predicted_s"] / max(r["cpu_s"], 1e-6)
+            ratios.append(ratio)
             w("| %s | %s | %d | %d | %d | %.4g | %.4g | %.2f |" %
-              (s["name"], p, r["n_cells"], r["net_nodes"], r["steps"], r["wall_s"], pred,
-               pred / max(r["wall_s"], 1e-6)))
+              (s["name"], label, r["n_cells"], r["net_nodes"], r["steps"], r["cpu_s"],
+               r["predicted_s"], ratio))
+    if ratios:
+        w("")
+        w("Predicted over measured: from %.2f to %.2f over %d runs." %
+          (min(ratios), max(ratios), len(ratios)))
+    w("")
+    w("The bench prices combinations of knob levels it did not run (to choose presets) with "
+      "its own least-squares fit over the %d sweep runs of at least 0.02 s of solving: time = "
+      "c N^a steps^b max(1, -log10 tol)^g N^(e P) + %.1e N steps, c = %.4g s, a = %.3f, "
+      "b = %.3f, g = %.3f, e = %.3f; rms error of log(time) %.2f (a factor %.2f), worst run "
+      "off by a factor %.2f." %
+      (fit["points"], COST_STEP_S, fit["c"], fit["p_size"], fit["p_steps"], fit["p_tol"],
+       fit["p_periodic"], fit["rms_log"], math.exp(fit["rms_log"]), fit["max_ratio"]))
     w("")
     w("## Performance")
     w("")

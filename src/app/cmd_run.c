@@ -6,7 +6,8 @@
  * fixed_points.csv and poles.csv, --vtk net.vtk and snow.vtk into DIR (created if
  * missing). Exit 0 ok, 1 unstable, 2 bad input, 3 internal or I/O error (also for a
  * result with status "failed").
- * validate: DESIGN.json; exit 0 with {"valid": true}, else exit 2.
+ * validate: DESIGN.json; exit 0 with {"valid": true, "estimated_cost_s": S} (the cost
+ * estimate the daemon's budget is held against), else exit 2.
  * Bad input prints {"valid": false, "error": {"code", "message", "path"}, "errors": [...]}
  * on stdout: the code is "malformed_json" when the text is not JSON, else
  * "invalid_design".
@@ -79,8 +80,8 @@ int av_cmd_validate(int argc, char **argv) {
     cJSON *root = av_json_parse(text, len, &e);
     int rc = root ? av_design_from_json(root, &s, &e) : AV_EINPUT;
     if (rc == AV_OK) {
+        printf("{\"valid\": true, \"estimated_cost_s\": %.6g}\n", av_design_cost_s(&s));
         av_scene_release(&s);
-        fputs("{\"valid\": true}\n", stdout);
     } else if (rc == AV_EINPUT) {
         code = report_errors(&e, root != NULL);
     } else {

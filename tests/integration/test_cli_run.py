@@ -22,7 +22,9 @@ def test_validate_every_case():
     for path in [CASES / "example.json", *sorted((CASES / "reference").glob("*.json"))]:
         p = avanet("validate", path)
         assert p.returncode == 0, (path, p.stdout)
-        assert json.loads(p.stdout) == {"valid": True}
+        out = json.loads(p.stdout)
+        assert out["valid"] is True and set(out) == {"valid", "estimated_cost_s"}
+        assert 0 < out["estimated_cost_s"] < 3600
 
 
 def test_validate_bad_designs_name_the_field():
