@@ -62,7 +62,7 @@ SHORT = {
 # The base every sweep varies one knob from, and the levels of each knob, coarse to fine.
 BASE = {"cell_m": 0.1, "time_step_s": 1800.0, "quadrature": [12, 8], "tolerance": 1e-6}
 KNOBS = {
-    "cell_m": [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125, 0.00625],
+    "cell_m": [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125],
     "time_step_s": [7200.0, 3600.0, 1800.0, 900.0, 450.0],
     "quadrature": [[4, 3], [8, 6], [12, 8], [16, 12], [24, 16]],
     "tolerance": [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8],
