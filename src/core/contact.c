@@ -51,29 +51,36 @@ static int held_by_node(const av_model *m, int c) {
     return m->blocked[c] == 2 || (!m->blocked[c] && m->contact[c] == AV_CELL_TOUCH);
 }
 
-/* Distances of the faces between held cells and free ones, to the edge of the section. */
-static void section_faces(av_model *m) {
-    double half = 0.5 * m->scene->net.contact_size_m;
+/* Distance of face f to the edge of the section holding one of its cells, or its grid
+ * distance when no section's edge lies between its two cells. */
+static double section_dist(const av_model *m, const av_face *f) {
+    int ha = held_by_node(m, f->a), hb = held_by_node(m, f->b);
+    if (ha == hb) return f->dist0_m;
+    int held = ha ? f->a : f->b, open = ha ? f->b : f->a, j = m->cell_node[held];
+    if (m->blocked[open] || m->cell_node[open] == j) return f->dist0_m;
+    double half = 0.5 * m->scene->net.contact_size_m, free_gap, centre_gap;
+    if (f->kind == AV_FACE_SIDE) {
+        /* the open cell's centre beside the held one's, across a periodic wrap too */
+        double xo = av_cell_x2(m, held) + (open == f->b ? m->w_e : -m->w_e);
+        free_gap = fabs(xo - m->x[j][1]) - half;
+        centre_gap = m->w_e;
+    } else {
+        double zo = av_cell_x3(m, open);
+        free_gap = fabs(zo - m->x[j][2]) - half;
+        centre_gap = fabs(zo - av_cell_x3(m, held));
+    }
+    return free_gap > 0.0 ? av_wall_dist(f->dist0_m, free_gap, centre_gap) : f->dist0_m;
+}
+
+/* Face distances from the contact sets: set at the start of a step; within the step a
+ * face only gets its longer distance back (a cell released from its node), so that the
+ * contact sets of the step's equilibria cannot cycle on the faces' stiffness. */
+static void section_faces(av_model *m, int step_start) {
     for (int i = 0; i < m->n_faces; i++) {
         av_face *f = &m->faces[i];
         if (f->kind != AV_FACE_SIDE && f->kind != AV_FACE_UP) continue;
-        f->dist_m = f->dist0_m;
-        int ha = held_by_node(m, f->a), hb = held_by_node(m, f->b);
-        if (ha == hb) continue;
-        int held = ha ? f->a : f->b, open = ha ? f->b : f->a, j = m->cell_node[held];
-        if (m->blocked[open] || m->cell_node[open] == j) continue; /* no edge between them */
-        double free_gap, centre_gap;
-        if (f->kind == AV_FACE_SIDE) {
-            /* the open cell's centre beside the held one's, across a periodic wrap too */
-            double xo = av_cell_x2(m, held) + (open == f->b ? m->w_e : -m->w_e);
-            free_gap = fabs(xo - m->x[j][1]) - half;
-            centre_gap = m->w_e;
-        } else {
-            double zo = av_cell_x3(m, open);
-            free_gap = fabs(zo - m->x[j][2]) - half;
-            centre_gap = fabs(zo - av_cell_x3(m, held));
-        }
-        if (free_gap > 0.0) f->dist_m = av_wall_dist(f->dist0_m, free_gap, centre_gap);
+        double d = section_dist(m, f);
+        f->dist_m = step_start ? d : fmax(f->dist_m, d);
     }
 }
 
@@ -105,7 +112,7 @@ void av_contact_refresh(av_model *m) {
         }
         m->cell_node[c] = j;
     }
-    section_faces(m);
+    section_faces(m, 1);
     m->fx_time[AV_FX_CONTACT] += av_now() - t0;
 }
 
@@ -127,6 +134,7 @@ int av_contact_update(av_model *m, const double *cell_force) {
             changes++;
         }
     }
+    if (changes > 0) section_faces(m, 0);
     m->fx_time[AV_FX_CONTACT] += av_now() - t0;
     return changes;
 }
