@@ -34,23 +34,21 @@
 
 /*
  * From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error}.
- * The cell size is the only knob that moves the reference scenes' figures. Where a pole's
- * width is resolved by whole columns the forces converge at order 2 (poles_only: 0.3 % at
- * 0.10 m, 0.1 % at 0.05 m), but the 0.15 m poles of the net scenes are blocked as 0.2 m
- * wide at 0.1 and 0.05 m and as 0.15 m only at 0.025 m, which the solver takes about a
- * minute for (its banded factorisation grows as cells^1.6-2.4). So no cell size it affords
- * reaches the 5 % / 1 % / 0.2 % targets there: the cells stay where they were and the
- * measured error is reported instead (fine's is above standard's because both round those
- * poles alike and fine's estimate comes from the one level that does not). The tolerance
- * is the coarsest whose error stays below 1e-6. Time step and quadrature leave these
- * scenes unchanged and cost nothing measurable; they keep their values for transients
- * (first order in dt) and bond failure (where directions matter), which the reference
- * scenes do not exercise.
+ * The cell size is the only knob that moves the reference scenes' figures (time step,
+ * quadrature and tolerance change them by less than 2e-6: their bonds are linear and
+ * intact, integrated exactly). The cells are the cheapest level within each target on
+ * every reference scene: 0.2 m misses draft's 5 % (12 %: a 0.15 m pole or anchor section
+ * is less than a cell), 0.05 m does worse than 0.1 m (the sections' edges fall on cell
+ * centres there and the held snow overhangs them by half a cell), 0.025 m is within 1 %,
+ * and 0.0125 m, the finest cell condition (47) allows on those scenes, comes closest to
+ * fine's 0.2 % without reaching it. The time steps are the coarsest measured for draft,
+ * and halved per preset for what the reference scenes do not exercise (non-linear bonds
+ * and failures are first order in dt); quadrature keeps more directions for bond failure.
  */
 static const av_preset k_presets[3] = {
-    {0.20, 3600.0, 8, 6, 1e-3, 0.11},
-    {0.10, 1800.0, 12, 8, 1e-4, 0.062},
-    {0.05, 600.0, 16, 12, 1e-5, 0.091},
+    {0.10, 7200.0, 8, 6, 1e-3, 0.012},
+    {0.025, 3600.0, 12, 8, 1e-4, 0.0052},
+    {0.0125, 1800.0, 16, 12, 1e-5, 0.0026},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {
@@ -571,32 +569,50 @@ static void check_net(const av_scene *s, av_errors *e, const parse_state *ps) {
                       nodes, AV_MAX_NET_NODES);
 }
 
-/* Condition (47) per layer and the cell count (DESIGN.md section 3, avanet/cells.h). */
-static void check_cells(const av_scene *s, av_errors *e, const parse_state *ps) {
+/* Condition (47) per layer and the cell count (DESIGN.md section 3, avanet/cells.h): the
+ * number of violations, each also added to e unless e is NULL. */
+static int check_cells(const av_scene *s, av_errors *e, const parse_state *ps) {
     const char *cell_path = ps->cell_given ? "/simulation/cell_m" : "/simulation/accuracy";
     int n2 = av_scene_columns(s); /* the grid's own rule: one column when nothing varies */
     double w_e = s->width_m / n2;
     double rows = 0;
+    int bad = 0;
     for (int i = 0; i < s->n_layers; i++) {
         const av_layer *l = &s->layers[i];
         int n = av_layer_rows(l->thickness_m, s->cell_m, ps->rve_m[i]);
         double h_e = l->thickness_m / n;
         rows += n;
-        if (!(fmin(h_e, w_e) > ps->rve_m[i])) {
-            char path[AV_PATH_MAX];
-            av_path_index(path, "/snowpack/layers", i);
-            av_errors_add(e, path,
-                          "condition (47): cells of this layer are %g m high (%d rows) and %g m "
-                          "wide; min(h_e, w_e) must exceed the RVE radius r_e = %g m (cell_m "
-                          "%g m; make cells or the layer larger)",
-                          h_e, n, w_e, ps->rve_m[i], s->cell_m);
-        }
+        if (fmin(h_e, w_e) > ps->rve_m[i]) continue;
+        bad++;
+        if (!e) continue;
+        char path[AV_PATH_MAX];
+        av_path_index(path, "/snowpack/layers", i);
+        av_errors_add(e, path,
+                      "condition (47): cells of this layer are %g m high (%d rows) and %g m "
+                      "wide; min(h_e, w_e) must exceed the RVE radius r_e = %g m (cell_m "
+                      "%g m; make cells or the layer larger)",
+                      h_e, n, w_e, ps->rve_m[i], s->cell_m);
     }
     double cells = rows * n2;
-    if (cells > AV_MAX_CELLS)
-        av_errors_add(e, cell_path,
-                      "cell_m %g m gives %d x %.0f = %.0f snow cells; the limit is %d", s->cell_m,
-                      n2, rows, cells, AV_MAX_CELLS);
+    if (cells > AV_MAX_CELLS) {
+        bad++;
+        if (e)
+            av_errors_add(e, cell_path,
+                          "cell_m %g m gives %d x %.0f = %.0f snow cells; the limit is %d",
+                          s->cell_m, n2, rows, cells, AV_MAX_CELLS);
+    }
+    return bad;
+}
+
+/* A preset's cells are a target, not a demand: where they are smaller than a layer's RVE
+ * (condition 47) or too many for the cell limit, they are doubled until the grid is valid
+ * (at most AV_PRESET_COARSEN times). The result then reports the cells it used and no
+ * expected error, since the preset's was measured with its own cells. */
+#define AV_PRESET_COARSEN 6
+static void coarsen_preset_cells(av_scene *s, const parse_state *ps) {
+    if (ps->cell_given) return;
+    for (int k = 0; k < AV_PRESET_COARSEN && check_cells(s, NULL, ps) > 0; k++)
+        s->cell_m *= 2.0;
 }
 
 int av_design_from_json(const cJSON *root, av_scene *s, av_errors *e) {
@@ -617,7 +633,10 @@ int av_design_from_json(const cJSON *root, av_scene *s, av_errors *e) {
     if (ps.nomem) goto cleanup;
     if (ps.snowpack_ok && ps.poles_ok) check_poles(s, e, &ps);
     if (ps.snowpack_ok && ps.poles_ok && ps.net_ok && s->net.present) check_net(s, e, &ps);
-    if (ps.snowpack_ok && ps.sim_ok) check_cells(s, e, &ps);
+    if (ps.snowpack_ok && ps.sim_ok) {
+        coarsen_preset_cells(s, &ps);
+        check_cells(s, e, &ps);
+    }
 cleanup:
     free(ps.pole_index);
     free(ps.rve_m);

@@ -149,7 +149,7 @@ static char *design_with(const char *simulation) {
 static void test_presets(void **state) {
     (void)state;
     static const char *const names[] = {"draft", "standard", "fine"};
-    static const double cell[] = {0.2, 0.1, 0.05}, dt[] = {3600, 1800, 600},
+    static const double cell[] = {0.1, 0.025, 0.0125}, dt[] = {7200, 3600, 1800},
                         tol[] = {1e-3, 1e-4, 1e-5};
     static const int nt[] = {8, 12, 16}, nm[] = {6, 8, 12};
     for (int a = 0; a < 3; a++) {
@@ -188,7 +188,7 @@ static void test_presets(void **state) {
     text = design_with("{\"duration_s\": 600}");
     assert_int_equal(validate_text(text, &s, &e), AV_OK);
     assert_int_equal(s.accuracy, AV_ACCURACY_STANDARD);
-    assert_true(s.time_step_s == 600 && s.cell_m == 0.1);
+    assert_true(s.time_step_s == 600 && s.cell_m == 0.025);
     av_scene_release(&s);
     free(text);
     /* mass scaling with the dynamic integrator */
@@ -316,28 +316,57 @@ static void test_expected_error(void **state) {
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
-    /* one column (periodic, no structure) of 5 rows (1 m / 0.2), 10 steps */
+    /* one column (periodic, no structure) of 10 rows (1 m / 0.1), 5 steps (36000 / 7200) */
     load_valid("cases/reference/column_one_layer.json", &s);
     double expect =
-        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(5, AV_COST_P_SIZE) + AV_COST_STEP_S * 5 * 10;
+        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(10, AV_COST_P_SIZE) + AV_COST_STEP_S * 10 * 5;
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
-    /* 30 x 4 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
+    /* 60 x 8 cells, 2 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
      * edge, 15 nodes each, 75 in all */
     load_valid("cases/reference/two_span.json", &s);
-    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(120 + 75, AV_COST_P_SIZE) +
-             AV_COST_STEP_S * 195 * 4 * (1 + AV_COST_NET);
+    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(480 + 75, AV_COST_P_SIZE) +
+             AV_COST_STEP_S * 555 * 2 * (1 + AV_COST_NET);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
-    s.cell_m = 0.1;
+    s.cell_m = 0.05;
     assert_true(av_design_cost_s(&s) > coarse);
     av_scene_release(&s);
-    /* periodic sides with poles: 20 x 4 cells, 4 steps, no more than free sides */
+    /* periodic sides with poles: 40 x 8 cells, 2 steps, no more than free sides */
     load_valid("cases/reference/poles_only.json", &s);
-    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(80, AV_COST_P_SIZE) + AV_COST_STEP_S * 80 * 4;
+    expect =
+        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(320, AV_COST_P_SIZE) + AV_COST_STEP_S * 320 * 2;
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
+}
+
+/* A preset's cells are a target: on coarse grains (RVE radius 0.024 m for 5 mm grains) the
+ * fine preset's 12.5 mm cells break condition (47), so they are doubled until they hold,
+ * and the scene claims no measured error; cells given explicitly are refused instead. */
+static void test_preset_cells_respect_condition_47(void **state) {
+    (void)state;
+    static const char head[] =
+        "{\"slope\": {\"angle_deg\": 30, \"ground_friction_deg\": 35},"
+        " \"snowpack\": {\"length_m\": 5, \"width_m\": 1, \"sides\": \"periodic\","
+        " \"layers\": [{\"thickness_m\": 1.2, \"density_kg_m3\": 300, \"coordination\": 3.5,"
+        " \"grain_diameter_m\": 0.005, \"ice\": {\"young_pa\": 9e9, \"viscosity_pa_s\": 1e11,"
+        " \"failure_stress_pa\": null}}]}, \"simulation\": {\"duration_s\": 86400, "
+        "\"accuracy\": \"fine\", \"cell_m\": %s}}";
+    char text[1024];
+    av_errors e;
+    av_errors_init(&e);
+    av_scene s;
+    snprintf(text, sizeof text, head, "null");
+    assert_int_equal(validate_text(text, &s, &e), AV_OK);
+    assert_true(s.cell_m == 0.025);
+    assert_true(av_scene_expected_error(&s) == -1.0);
+    av_scene_release(&s);
+    snprintf(text, sizeof text, head, "0.0125");
+    assert_int_equal(validate_text(text, &s, &e), AV_EINPUT);
+    assert_string_equal(av_errors_first_path(&e), "/snowpack/layers/0");
+    assert_non_null(strstr(av_errors_first_message(&e), "condition (47)"));
+    av_errors_free(&e);
 }
 
 /* av_run_json stops at bad input before any solving, naming the field. */
@@ -358,11 +387,17 @@ static void test_run_refuses_bad_input(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_cases_validate),       cmocka_unit_test(test_example_fields),
-        cmocka_unit_test(test_bad_designs),          cmocka_unit_test(test_presets),
-        cmocka_unit_test(test_poles_sorted),         cmocka_unit_test(test_every_error_reported),
-        cmocka_unit_test(test_condition_47_message), cmocka_unit_test(test_rows_and_columns),
-        cmocka_unit_test(test_cost_model),           cmocka_unit_test(test_run_refuses_bad_input),
+        cmocka_unit_test(test_cases_validate),
+        cmocka_unit_test(test_example_fields),
+        cmocka_unit_test(test_bad_designs),
+        cmocka_unit_test(test_presets),
+        cmocka_unit_test(test_poles_sorted),
+        cmocka_unit_test(test_every_error_reported),
+        cmocka_unit_test(test_condition_47_message),
+        cmocka_unit_test(test_rows_and_columns),
+        cmocka_unit_test(test_cost_model),
+        cmocka_unit_test(test_preset_cells_respect_condition_47),
+        cmocka_unit_test(test_run_refuses_bad_input),
         cmocka_unit_test(test_expected_error),
     };
     return cmocka_run_group_tests_name("design", tests, NULL, NULL);

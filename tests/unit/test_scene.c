@@ -205,8 +205,10 @@ static void test_reference_balance(void **state) {
 static void test_symmetry(void **state) {
     (void)state;
     cJSON *d = load("cases/reference/symmetric.json");
-    /* mirror images agree to the equilibrium tolerance: make it tight */
+    /* mirror images agree to the equilibrium tolerance: make it tight (on 0.2 m cells,
+     * where round-off still lets the equilibrium reach it) */
     set_number(section(d, "simulation"), "tolerance", 1e-10);
+    set_number(section(d, "simulation"), "cell_m", 0.2);
     av_scene s;
     av_result r;
     solve(d, &s, &r);
