@@ -41,14 +41,18 @@
  * is less than a cell), 0.05 m does worse than 0.1 m (the sections' edges fall on cell
  * centres there and the held snow overhangs them by half a cell), 0.025 m is within 1 %,
  * and 0.0125 m, the finest cell condition (47) allows on those scenes, comes closest to
- * fine's 0.2 % without reaching it. The time steps are the coarsest measured for draft,
- * and halved per preset for what the reference scenes do not exercise (non-linear bonds
- * and failures are first order in dt); quadrature keeps more directions for bond failure.
+ * fine's 0.2 % without reaching it. The time step does not move the reference scenes
+ * (their nets are not yet loaded in 4 h), but it moves a loaded net: cases/example.json at
+ * 0.1 m cells has a structure force of 28.3 kN and a largest tension of 24.5 kN with 7200 s
+ * steps against 22.0 kN and 3.1-4.6 kN with 3600, 1800 or 900 s (contact sets are renewed
+ * once a step), and at 0.025 m its largest tension is 2.22 kN with 3600 s and 2.41 kN with
+ * 1800 s steps. So the steps stay at most 3600 s and halve with each preset; quadrature
+ * keeps more directions for bond failure, which the reference scenes do not exercise.
  */
 static const av_preset k_presets[3] = {
-    {0.10, 7200.0, 8, 6, 1e-3, 0.012},
-    {0.025, 3600.0, 12, 8, 1e-4, 0.0052},
-    {0.0125, 1800.0, 16, 12, 1e-5, 0.0026},
+    {0.10, 3600.0, 8, 6, 1e-3, 0.012},
+    {0.025, 1800.0, 12, 8, 1e-4, 0.0052},
+    {0.0125, 900.0, 16, 12, 1e-5, 0.0026},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {

@@ -149,7 +149,7 @@ static char *design_with(const char *simulation) {
 static void test_presets(void **state) {
     (void)state;
     static const char *const names[] = {"draft", "standard", "fine"};
-    static const double cell[] = {0.1, 0.025, 0.0125}, dt[] = {7200, 3600, 1800},
+    static const double cell[] = {0.1, 0.025, 0.0125}, dt[] = {3600, 1800, 900},
                         tol[] = {1e-3, 1e-4, 1e-5};
     static const int nt[] = {8, 12, 16}, nm[] = {6, 8, 12};
     for (int a = 0; a < 3; a++) {
@@ -316,27 +316,27 @@ static void test_expected_error(void **state) {
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
-    /* one column (periodic, no structure) of 10 rows (1 m / 0.1), 5 steps (36000 / 7200) */
+    /* one column (periodic, no structure) of 10 rows (1 m / 0.1), 10 steps (36000 / 3600) */
     load_valid("cases/reference/column_one_layer.json", &s);
     double expect =
-        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(10, AV_COST_P_SIZE) + AV_COST_STEP_S * 10 * 5;
+        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(10, AV_COST_P_SIZE) + AV_COST_STEP_S * 10 * 10;
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
-    /* 60 x 8 cells, 2 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
+    /* 60 x 8 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
      * edge, 15 nodes each, 75 in all */
     load_valid("cases/reference/two_span.json", &s);
     expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(480 + 75, AV_COST_P_SIZE) +
-             AV_COST_STEP_S * 555 * 2 * (1 + AV_COST_NET);
+             AV_COST_STEP_S * 555 * 4 * (1 + AV_COST_NET);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.05;
     assert_true(av_design_cost_s(&s) > coarse);
     av_scene_release(&s);
-    /* periodic sides with poles: 40 x 8 cells, 2 steps, no more than free sides */
+    /* periodic sides with poles: 40 x 8 cells, 4 steps, no more than free sides */
     load_valid("cases/reference/poles_only.json", &s);
     expect =
-        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(320, AV_COST_P_SIZE) + AV_COST_STEP_S * 320 * 2;
+        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(320, AV_COST_P_SIZE) + AV_COST_STEP_S * 320 * 4;
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
 }
