@@ -14,7 +14,10 @@
  * section's edge. Without it the held area would be the whole cells whose centres fall in
  * the section, between one cell narrower and one cell wider than the section as the grid
  * slides under the nodes, an error of the first order in the cell size that changes sign
- * from one grid to the next.
+ * from one grid to the next. Under a fixed node the faces also take as their area the
+ * share of the held cell's side the section covers (an aperture, as in cut cells): the
+ * free snow above a held cell that overhangs the section rests on it only where the
+ * section is.
  */
 #include <math.h>
 
@@ -51,25 +54,44 @@ static int held_by_node(const av_model *m, int c) {
     return m->blocked[c] == 2 || (!m->blocked[c] && m->contact[c] == AV_CELL_TOUCH);
 }
 
-/* Distance of face f to the edge of the section holding one of its cells, or its grid
- * distance when no section's edge lies between its two cells. */
-static double section_dist(const av_model *m, const av_face *f) {
+/* Share of the held cell's extent [c - h/2, c + h/2] inside the section [x - s/2, x + s/2]. */
+static double inside(double c, double h, double x, double half) {
+    double lo = fmax(c - 0.5 * h, x - half), hi = fmin(c + 0.5 * h, x + half);
+    return hi > lo ? (hi - lo) / h : 0.0;
+}
+
+/* Distance of face f to the edge of the section holding one of its cells, and the share
+ * of its area the held snow really covers (the held cell overhangs the section across
+ * the face's direction), or its grid distance and area when no section's edge lies
+ * between its two cells. */
+static void section_dist(const av_model *m, const av_face *f, double *dist, double *area) {
+    *dist = f->dist0_m;
+    *area = f->area0_m2;
     int ha = held_by_node(m, f->a), hb = held_by_node(m, f->b);
-    if (ha == hb) return f->dist0_m;
+    if (ha == hb) return;
     int held = ha ? f->a : f->b, open = ha ? f->b : f->a, j = m->cell_node[held];
-    if (m->blocked[open] || m->cell_node[open] == j) return f->dist0_m;
-    double half = 0.5 * m->scene->net.contact_size_m, free_gap, centre_gap;
+    if (m->blocked[open] || m->cell_node[open] == j) return;
+    double half = 0.5 * m->scene->net.contact_size_m, free_gap, centre_gap, share;
+    double xh = av_cell_x2(m, held), zh = av_cell_x3(m, held);
     if (f->kind == AV_FACE_SIDE) {
         /* the open cell's centre beside the held one's, across a periodic wrap too */
-        double xo = av_cell_x2(m, held) + (open == f->b ? m->w_e : -m->w_e);
+        double xo = xh + (open == f->b ? m->w_e : -m->w_e);
         free_gap = fabs(xo - m->x[j][1]) - half;
         centre_gap = m->w_e;
+        share = inside(zh, m->row_h[held % m->n3], m->x[j][2], half);
     } else {
         double zo = av_cell_x3(m, open);
         free_gap = fabs(zo - m->x[j][2]) - half;
-        centre_gap = fabs(zo - av_cell_x3(m, held));
+        centre_gap = fabs(zo - zh);
+        share = inside(xh, m->w_e, m->x[j][1], half);
     }
-    return free_gap > 0.0 ? av_wall_dist(f->dist0_m, free_gap, centre_gap) : f->dist0_m;
+    if (!(free_gap > 0.0)) return;
+    *dist = av_wall_dist(f->dist0_m, free_gap, centre_gap);
+    /* a fixed node's held snow stays where the grid put it; a moving node's sections are
+     * often smaller than a cell, where the aperture starves the node's neighbours of the
+     * shear that holds them (cases/example.json: largest tension 12 kN at 0.1 m cells
+     * instead of 4.6 kN, 2.4 kN converged) */
+    if (m->blocked[held] == 2) *area = f->area0_m2 * share;
 }
 
 /* Face distances from the contact sets: set at the start of a step; within the step a
@@ -79,8 +101,10 @@ static void section_faces(av_model *m, int step_start) {
     for (int i = 0; i < m->n_faces; i++) {
         av_face *f = &m->faces[i];
         if (f->kind != AV_FACE_SIDE && f->kind != AV_FACE_UP) continue;
-        double d = section_dist(m, f);
+        double d, a;
+        section_dist(m, f, &d, &a);
         f->dist_m = step_start ? d : fmax(f->dist_m, d);
+        f->area_m2 = step_start ? a : fmax(f->area_m2, a);
     }
 }
 

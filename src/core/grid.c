@@ -230,8 +230,10 @@ int av_model_build(av_model *m, const av_scene *s, char *msg, size_t msg_len) {
         m->on[AV_FX_POLES] = 1;
         rc = av_poles_block(m, msg, msg_len);
     }
-    for (int i = 0; rc == AV_OK && i < m->n_faces; i++)
+    for (int i = 0; rc == AV_OK && i < m->n_faces; i++) {
         m->faces[i].dist0_m = m->faces[i].dist_m;
+        m->faces[i].area0_m2 = m->faces[i].area_m2;
+    }
     if (rc == AV_OK && s->net.present) {
         m->has_net = 1;
         m->on[AV_FX_NET] = m->on[AV_FX_CONTACT] = 1;

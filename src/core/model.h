@@ -53,6 +53,7 @@ typedef struct av_face {
     double area_m2;  /* L w_e (normal x3) or L h_e (normal x2) */
     double dist_m;   /* distance the strain is taken over (d or d_eff) */
     double dist0_m;  /* dist_m of the grid and the poles, before any net section's edge */
+    double area0_m2; /* area_m2 of the grid, before any net section's aperture */
     av_point pt;     /* material state at the start of the current step */
     double d12, d13; /* strain increment of the current trial */
     double force_n;  /* shear force on a (and -force on b) of the current trial */

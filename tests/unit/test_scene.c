@@ -339,10 +339,11 @@ static const av_face *face_between(const av_model *m, av_face_kind kind, int a, 
 }
 
 /* The snow held under a fixed anchor shears against the free snow at the edge of the
- * anchor's section. two_span with 4 cm cells: the anchor at x2 = 2 m on the ground owns
- * the section [1.925, 2.075] x [-0.075, 0.075] m; the columns centred at 1.94 ... 2.06 m
- * and the rows centred at 0.02 and 0.06 m are held, so the free cells centred at
- * x2 = 1.90 m and x3 = 0.10 m lie 2.5 cm from the edges, not the 4 cm between centres. */
+ * anchor's section, over the part of the held cells' sides the section covers. two_span with 4 cm
+ * cells: the anchor at x2 = 2 m on the ground owns the section [1.925, 2.075] x [-0.075, 0.075] m;
+ * the columns centred at 1.94 ... 2.06 m and the rows centred at 0.02 and 0.06 m are held, so the
+ * free cells centred at x2 = 1.90 m and x3 = 0.10 m lie 2.5 cm from the edges, not the 4 cm between
+ * centres. */
 static void test_section_edge_distance(void **state) {
     (void)state;
     cJSON *d = load("cases/reference/two_span.json");
@@ -372,6 +373,14 @@ static void test_section_edge_distance(void **state) {
     assert_true(fabs(side->dist_m - 0.025) < 1e-12);
     assert_true(fabs(up->dist_m - 0.025) < 1e-12);
     assert_true(fabs(free_side->dist_m - 0.04) < 1e-12);
+    /* apertures: the held column [1.92, 1.96] m is 7/8 inside the section, and so is the
+     * held row [0.04, 0.08] m; faces 4 m long (L) */
+    const av_face *side1 = face_between(&m, AV_FACE_SIDE, left * n3 + 1, held * n3 + 1);
+    assert_non_null(side1);
+    assert_true(fabs(side->area_m2 - 4.0 * 0.04) < 1e-12);
+    assert_true(fabs(side1->area_m2 - 4.0 * 0.04 * 0.875) < 1e-12);
+    assert_true(fabs(up->area_m2 - 4.0 * 0.04 * 0.875) < 1e-12);
+    assert_true(fabs(free_side->area_m2 - 4.0 * 0.04) < 1e-12);
     av_model_release(&m);
     av_scene_release(&s);
     cJSON_Delete(d);
