@@ -36,16 +36,18 @@
  * From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error}.
  * The cell size is the only knob that moves the reference scenes' figures (time step,
  * quadrature and tolerance change them by less than 2e-6: their bonds are linear and
- * intact, integrated exactly). The cells are the cheapest level within each target on
- * every reference scene: 0.2 m misses draft's 5 % (12 %: a 0.15 m pole or anchor section
- * is less than a cell), 0.05 m does worse than 0.1 m (the sections' edges fall on cell
- * centres there and the held snow overhangs them by half a cell), 0.025 m is within 1 %,
- * and 0.0125 m, the finest cell condition (47) allows on those scenes, comes closest to
- * fine's 0.2 % without reaching it. The time step does not move the reference scenes
- * (their nets are not yet loaded in 4 h), but it moves a loaded net: cases/example.json at
- * 0.1 m cells has a structure force of 28.3 kN and a largest tension of 24.5 kN with 7200 s
- * steps against 22.0 kN and 3.1-4.6 kN with 3600, 1800 or 900 s (contact sets are renewed
- * once a step), and at 0.025 m its largest tension is 2.22 kN with 3600 s and 2.41 kN with
+ * intact, integrated exactly). Worst error over the reference scenes by cell: 0.2 m 12 %
+ * (a 0.15 m pole or anchor section is less than a cell), 0.1 m 1.2 %, 0.05 m 0.8 %,
+ * 0.025 m 0.52 %, 0.0125 m 0.26 %. Draft takes the cheapest within 5 %. Standard takes
+ * 0.025 m, not the cheaper 0.05 m that is within 1 % there: the reference scenes' nets are
+ * not yet loaded, and the loaded net of cases/example.json has at 0.05 m a largest wire
+ * tension of 5.9 kN against 2.4 kN at 0.025 and 0.0125 m (its 0.08 m sections are then
+ * barely two cells). Fine takes 0.0125 m, the finest cell condition (47) allows on those
+ * scenes, which comes closest to fine's 0.2 % without reaching it. The time step does not move the
+ * reference scenes (their nets are not yet loaded in 4 h), but it moves a loaded net:
+ * cases/example.json at 0.1 m cells has a structure force of 28.3 kN and a largest tension of 24.5
+ * kN with 7200 s steps against 22.0 kN and 3.1-4.6 kN with 3600, 1800 or 900 s (contact sets are
+ * renewed once a step), and at 0.025 m its largest tension is 2.22 kN with 3600 s and 2.41 kN with
  * 1800 s steps. So the steps stay at most 3600 s and halve with each preset; quadrature
  * keeps more directions for bond failure, which the reference scenes do not exercise.
  */
