@@ -286,18 +286,23 @@ static void test_dynamic_matches_quasistatic(void **state) {
     }
 }
 
+/* Parse a design and build its model (no solve); both are the caller's to release. */
+static void build_model(const cJSON *design, av_scene *s, av_model *m) {
+    av_errors e;
+    av_errors_init(&e);
+    assert_int_equal(av_design_from_json(design, s, &e), AV_OK);
+    av_errors_free(&e);
+    char msg[256];
+    assert_int_equal(av_model_build(m, s, msg, sizeof msg), AV_OK);
+}
+
 /* Net shear force on every interior cell of a checkerboard displacement (+s, -s, ...). */
 static double checkerboard_force(const char *stencil, double *sign_ok) {
     cJSON *d = load("cases/reference/poles_only.json");
     set_string(section(d, "simulation"), "stencil", stencil);
     av_scene s;
-    av_errors e;
-    av_errors_init(&e);
-    assert_int_equal(av_design_from_json(d, &s, &e), AV_OK);
-    av_errors_free(&e);
     av_model m;
-    char msg[256];
-    assert_int_equal(av_model_build(&m, &s, msg, sizeof msg), AV_OK);
+    build_model(d, &s, &m);
     m.dt = 3600.0;
     double *f = calloc((size_t)m.n_cells, sizeof(double));
     for (int c = 0; c < m.n_cells; c++)
@@ -349,13 +354,8 @@ static void test_section_edge_distance(void **state) {
     cJSON *d = load("cases/reference/two_span.json");
     set_number(section(d, "simulation"), "cell_m", 0.04);
     av_scene s;
-    av_errors e;
-    av_errors_init(&e);
-    assert_int_equal(av_design_from_json(d, &s, &e), AV_OK);
-    av_errors_free(&e);
     av_model m;
-    char msg[256];
-    assert_int_equal(av_model_build(&m, &s, msg, sizeof msg), AV_OK);
+    build_model(d, &s, &m);
     assert_int_equal(m.n2, 150);
     assert_int_equal(m.n3, 20);
     av_contact_refresh(&m);
