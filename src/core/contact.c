@@ -87,10 +87,10 @@ static void section_dist(const av_model *m, const av_face *f, double *dist, doub
     }
     if (!(free_gap > 0.0)) return;
     *dist = av_wall_dist(f->dist0_m, free_gap, centre_gap);
-    /* a fixed node's held snow stays where the grid put it; a moving node's sections are
-     * often smaller than a cell, where the aperture starves the node's neighbours of the
-     * shear that holds them (cases/example.json: largest tension 12 kN at 0.1 m cells
-     * instead of 4.6 kN, 2.4 kN converged) */
+    /* apertures under fixed nodes only: a moving node's section is often smaller than a
+     * cell, and there the aperture starves the node's neighbours of the shear that holds
+     * them (cases/example.json: largest tension 12 kN at 0.1 m cells instead of 4.6 kN,
+     * 2.4 kN converged) */
     if (m->blocked[held] == 2) *area = f->area0_m2 * share;
 }
 
