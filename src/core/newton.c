@@ -407,9 +407,7 @@ static int newton_step(av_model *m, av_work *w, tangent *t, double lambda, doubl
         }
     }
     if (t->n_link > 0) {
-        for (size_t a = 0; a < t->s->size1; a++)
-            for (size_t c = 0; c < a; c++)
-                gsl_matrix_set(t->s, c, a, gsl_matrix_get(t->s, a, c));
+        /* the factorisation reads the lower triangle only */
         if (gsl_linalg_cholesky_decomp1(t->s) != GSL_SUCCESS ||
             gsl_linalg_cholesky_svx(t->s, t->xs) != GSL_SUCCESS)
             return AV_ENOCONV;
