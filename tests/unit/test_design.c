@@ -132,18 +132,23 @@ static void test_bad_designs(void **state) {
     assert_true(listed >= 25);
 }
 
-/* A small valid design with the simulation part given as text. */
-static char *design_with(const char *simulation) {
+/* A small valid design with the layer's grain diameter and the simulation part given. */
+static char *design_with_grain(const char *simulation, double grain_m) {
     static const char head[] =
         "{\"slope\": {\"angle_deg\": 30, \"ground_friction_deg\": 35},"
         " \"snowpack\": {\"length_m\": 5, \"width_m\": 1, \"sides\": \"periodic\","
         " \"layers\": [{\"thickness_m\": 1.2, \"density_kg_m3\": 300, \"coordination\": 3.5,"
-        " \"grain_diameter_m\": 0.002, \"ice\": {\"young_pa\": 9e9, \"viscosity_pa_s\": 1e11,"
-        " \"failure_stress_pa\": null}}]}, \"simulation\": ";
-    size_t n = strlen(head) + strlen(simulation) + 2;
+        " \"grain_diameter_m\": %.17g, \"ice\": {\"young_pa\": 9e9, \"viscosity_pa_s\": 1e11,"
+        " \"failure_stress_pa\": null}}]}, \"simulation\": %s}";
+    size_t n = sizeof head + strlen(simulation) + 32;
     char *text = malloc(n);
-    snprintf(text, n, "%s%s}", head, simulation);
+    snprintf(text, n, head, grain_m, simulation);
     return text;
+}
+
+/* A small valid design with the simulation part given as text. */
+static char *design_with(const char *simulation) {
+    return design_with_grain(simulation, 0.002);
 }
 
 static void test_presets(void **state) {
@@ -346,26 +351,21 @@ static void test_cost_model(void **state) {
  * and the scene claims no measured error; cells given explicitly are refused instead. */
 static void test_preset_cells_respect_condition_47(void **state) {
     (void)state;
-    static const char head[] =
-        "{\"slope\": {\"angle_deg\": 30, \"ground_friction_deg\": 35},"
-        " \"snowpack\": {\"length_m\": 5, \"width_m\": 1, \"sides\": \"periodic\","
-        " \"layers\": [{\"thickness_m\": 1.2, \"density_kg_m3\": 300, \"coordination\": 3.5,"
-        " \"grain_diameter_m\": 0.005, \"ice\": {\"young_pa\": 9e9, \"viscosity_pa_s\": 1e11,"
-        " \"failure_stress_pa\": null}}]}, \"simulation\": {\"duration_s\": 86400, "
-        "\"accuracy\": \"fine\", \"cell_m\": %s}}";
-    char text[1024];
     av_errors e;
     av_errors_init(&e);
     av_scene s;
-    snprintf(text, sizeof text, head, "null");
+    char *text = design_with_grain("{\"duration_s\": 86400, \"accuracy\": \"fine\"}", 0.005);
     assert_int_equal(validate_text(text, &s, &e), AV_OK);
     assert_true(s.cell_m == 0.025);
     assert_true(av_scene_expected_error(&s) == -1.0);
     av_scene_release(&s);
-    snprintf(text, sizeof text, head, "0.0125");
+    free(text);
+    text = design_with_grain("{\"duration_s\": 86400, \"accuracy\": \"fine\", \"cell_m\": 0.0125}",
+                             0.005);
     assert_int_equal(validate_text(text, &s, &e), AV_EINPUT);
     assert_string_equal(av_errors_first_path(&e), "/snowpack/layers/0");
     assert_non_null(strstr(av_errors_first_message(&e), "condition (47)"));
+    free(text);
     av_errors_free(&e);
 }
 
