@@ -123,14 +123,15 @@ void av_contact_refresh(av_model *m) {
             m->blocked[c] = 2;
             m->contact[c] = AV_CELL_TOUCH;
         } else if (same && m->contact[c] == AV_CELL_TOUCH) {
-            /* stays with its node */
+            /* stays with its node: the front closed its gap in the step it met the node */
+            m->gap[c] = fmax(0.0, m->x[j][0] - front);
         } else if (same && m->contact[c] == AV_CELL_PASSED) {
             /* still through the mesh */
         } else if (front > m->x[j][0] + AV_CONTACT_EPS_M && !same) {
             m->contact[c] = AV_CELL_PASSED;
         } else if (front >= m->x[j][0] - AV_CONTACT_EPS_M) {
             m->contact[c] = AV_CELL_TOUCH;
-            m->gap[c] = m->x[j][0] - front;
+            m->gap[c] = fmax(0.0, m->x[j][0] - front);
         } else {
             m->contact[c] = AV_CELL_UNDER;
         }

@@ -386,6 +386,40 @@ static void test_section_edge_distance(void **state) {
     cJSON_Delete(d);
 }
 
+/* (55): a cell in contact moves with its node, so at the end of every step its front
+ * L + u sits on the node's X1, however many steps it has stayed there. Short steps on the
+ * slack net give many steps of contact (a gap kept from the step the contact was made
+ * once dragged such cells upslope again in every later step). */
+static void test_contact_front_on_node(void **state) {
+    (void)state;
+    cJSON *d = load("cases/hard/slack_net_sag_1m.json");
+    set_number(section(d, "simulation"), "cell_m", 0.05);
+    av_scene s;
+    av_model m;
+    build_model(d, &s, &m);
+    av_work w;
+    assert_int_equal(av_work_init(&w, &m), AV_OK);
+    int touching = 0;
+    for (int k = 0; k < 24; k++) {
+        av_step_stats st;
+        char msg[256];
+        assert_int_equal(av_quasistatic_step(&m, &w, 900.0, &st, msg, sizeof msg), AV_OK);
+        for (int c = 0; c < m.n_cells; c++) {
+            if (m.blocked[c] || m.contact[c] != AV_CELL_TOUCH) continue;
+            double front = s.length_m + m.u[c], node = m.x[m.cell_node[c]][0];
+            if (!(fabs(front - node) < 1e-9))
+                fprintf(stderr, "step %d cell %d: front %.12g, node %.12g\n", k, c, front, node);
+            assert_true(fabs(front - node) < 1e-9);
+            touching += k > 0;
+        }
+    }
+    assert_true(touching > 0);
+    av_work_release(&w);
+    av_model_release(&m);
+    av_scene_release(&s);
+    cJSON_Delete(d);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_column_creep_one_layer),
@@ -397,6 +431,7 @@ int main(void) {
         cmocka_unit_test(test_dynamic_matches_quasistatic),
         cmocka_unit_test(test_paper_stencil_checkerboard),
         cmocka_unit_test(test_section_edge_distance),
+        cmocka_unit_test(test_contact_front_on_node),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
 }
