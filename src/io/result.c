@@ -7,12 +7,16 @@
  * Deliberate nulls: the utilisation of a wire whose kind has no breaking load, and
  * summary.max_utilisation when no wire has one.
  * numerics.mass_scaling is written for the dynamic integrator only.
+ * numerics.accuracy is the preset the design named (or the default), even when some of
+ * its knobs were overridden: expected_error says whether the preset ran unchanged.
  */
 #include "avanet/design.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+
+#include "design_internal.h"
 
 typedef struct writer {
     int fail;                /* an allocation failed */
@@ -108,6 +112,9 @@ static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_res
     put_num(w, o, "max_residual", r->numerics.max_residual, "/numerics");
     put_num(w, o, "wall_s", r->numerics.wall_s, "/numerics");
     if (s) {
+        unsigned a = (unsigned)s->accuracy <= AV_ACCURACY_FINE ? (unsigned)s->accuracy
+                                                               : AV_ACCURACY_STANDARD;
+        put(w, o, "accuracy", checked(w, cJSON_CreateString(av_accuracy_names[a])));
         put_num(w, o, "cell_m", s->cell_m, "/numerics");
         put_num(w, o, "tolerance", s->tolerance, "/numerics");
         double expected = av_scene_expected_error(s);

@@ -117,6 +117,12 @@ static double num_at(const cJSON *o, const char *key) {
     return v->valuedouble;
 }
 
+static const char *str_at(const cJSON *o, const char *key) {
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    assert_true(cJSON_IsString(v));
+    return v->valuestring;
+}
+
 static void load_scene(const char *path, av_scene *s) {
     av_errors e;
     av_errors_init(&e);
@@ -147,7 +153,8 @@ static void test_exact_keys(void **state) {
     assert_string_equal(cJSON_GetObjectItem(eff, "name")->valuestring, "net");
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
     KEYS(num, "cells", "faces", "quadrature", "time_step_s", "steps", "iterations", "max_residual",
-         "wall_s", "cell_m", "tolerance", "expected_error");
+         "wall_s", "accuracy", "cell_m", "tolerance", "expected_error");
+    assert_string_equal(str_at(num, "accuracy"), "draft"); /* as the design names it */
     /* the scene runs its preset unchanged: the preset's measured error */
     assert_true(num_at(num, "expected_error") == av_accuracy_preset(s.accuracy)->expected_error);
     assert_true(num_at(num, "tolerance") == s.tolerance && num_at(num, "cell_m") == s.cell_m);
@@ -211,13 +218,34 @@ static void test_dynamic_has_mass_scaling(void **state) {
     cJSON *j = av_result_to_json(&s, &r, NULL);
     assert_non_null(j);
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
-    assert_int_equal(cJSON_GetArraySize(num), 12);
+    assert_int_equal(cJSON_GetArraySize(num), 13);
     assert_true(num_at(num, "mass_scaling") == 25);
     assert_true(cJSON_IsNull(cJSON_GetObjectItem(num, "expected_error")));
+    /* a knob overridden: still the preset the design named */
+    assert_string_equal(str_at(num, "accuracy"), "draft");
     assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "design_sha256")));
     /* no net in this scene: no breaking load, so no utilisation at all */
     assert_true(
         cJSON_IsNull(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "summary"), "max_utilisation")));
+    cJSON_Delete(j);
+    av_result_release(&r);
+    av_scene_release(&s);
+}
+
+/* A standard design: the name and the knobs of the standard preset (API.md "accuracy"). */
+static void test_standard_accuracy(void **state) {
+    (void)state;
+    av_scene s;
+    load_scene("cases/example.json", &s);
+    av_result r;
+    make_result(&r);
+    cJSON *j = av_result_to_json(&s, &r, NULL);
+    assert_non_null(j);
+    const cJSON *num = cJSON_GetObjectItem(j, "numerics");
+    assert_string_equal(str_at(num, "accuracy"), "standard");
+    const av_preset *p = av_accuracy_preset(AV_ACCURACY_STANDARD);
+    assert_true(num_at(num, "cell_m") == p->cell_m && num_at(num, "tolerance") == p->tolerance);
+    assert_true(num_at(num, "expected_error") == p->expected_error);
     cJSON_Delete(j);
     av_result_release(&r);
     av_scene_release(&s);
@@ -297,6 +325,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_keys),
         cmocka_unit_test(test_dynamic_has_mass_scaling),
+        cmocka_unit_test(test_standard_accuracy),
         cmocka_unit_test(test_utilisation_null_without_breaking_load),
         cmocka_unit_test(test_never_nan),
         cmocka_unit_test(test_unstable_status_and_empty_result),
