@@ -80,10 +80,12 @@ export function classic(r) {
     el('p', { class: 'note', text: `creep factor K = ${fmt(c.creep_factor_k)}, glide factor N = ${fmt(c.glide_factor_n)}` }));
 }
 
+// The result names its preset; `preset` (what this browser remembered) is for results
+// written before it did.
 export function numerics(r, preset) {
   const n = r.numerics || {};
   const kv = [
-    ['accuracy preset', preset || '—'],
+    ['accuracy preset', n.accuracy || preset || '—'],
     ['cells (x2 × x3)', Array.isArray(n.cells) ? n.cells.join(' × ') : fmt(n.cells)],
     ['faces', fmt(n.faces, 6)],
     ['quadrature (θ × μ)', Array.isArray(n.quadrature) ? n.quadrature.join(' × ') : '—'],
