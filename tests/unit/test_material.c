@@ -2,7 +2,8 @@
  * test_material.c — the material-point driver of API.md "Material point": its output
  * against closed forms (RVE (36), Mandel (31), elastic and Maxwell responses on a
  * piecewise-linear path), every malformed request of tests/data/material rejected with
- * the right JSON Pointer, and the exit codes of `avanet material`.
+ * the right JSON Pointer and a message naming the limit it breaks, and the exit codes of
+ * `avanet material`.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -110,10 +111,14 @@ static void test_bad_inputs_from_data(void **state) {
     while (fgets(line, sizeof line, table)) {
         if (line[0] == '#' || line[0] == '\n') continue;
         line[strcspn(line, "\n")] = '\0';
+        /* file, JSON Pointer, and the limit the message must name */
         char *tab = strchr(line, '\t');
         assert_non_null(tab);
         *tab = '\0';
-        const char *pointer = tab + 1;
+        char *pointer = tab + 1, *limit = strchr(pointer, '\t');
+        assert_non_null(limit);
+        *limit++ = '\0';
+        assert_true(strlen(limit) > 0);
         char path[600];
         snprintf(path, sizeof path, DATA "%s", line);
         size_t len;
@@ -122,12 +127,13 @@ static void test_bad_inputs_from_data(void **state) {
         av_errors e;
         av_errors_init(&e);
         cJSON *out = run_text(text, &e);
-        if (out || strcmp(av_errors_first_path(&e), pointer) != 0)
-            print_message("%s: got \"%s\" (%s), want \"%s\"\n", line, av_errors_first_path(&e),
-                          av_errors_first_message(&e), pointer);
+        const char *got = av_errors_first_path(&e), *message = av_errors_first_message(&e);
+        if (out || strcmp(got, pointer) != 0 || !strstr(message, limit))
+            print_message("%s: got \"%s\" (%s), want \"%s\" (... %s ...)\n", line, got, message,
+                          pointer, limit);
         assert_null(out);
-        assert_string_equal(av_errors_first_path(&e), pointer);
-        assert_true(strlen(av_errors_first_message(&e)) > 0);
+        assert_string_equal(got, pointer);
+        assert_non_null(strstr(message, limit));
         av_errors_free(&e);
         free(text);
         checked++;
