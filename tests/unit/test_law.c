@@ -1,6 +1,7 @@
 /*
  * test_law.c — quadrature, Mandel matrix (27)/(29)/(31), and the linear bonds in their
- * elastic and viscous limits, against the closed forms of DESIGN.md section 2.
+ * elastic and viscous limits, against the closed forms of DESIGN.md section 2; an intact
+ * linear point stores nothing per direction.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -99,6 +100,14 @@ static double a_ijkl(const av_quad *q, int i, int j, int k, int l) {
     return s;
 }
 
+/* Isotropic elasticity with Lame constants lambda and mu (Pa) is the closed form of
+ * DESIGN.md section 2: lambda = mu = C_h K / 15, Young K_s = C_h K / 6, Poisson 1/4. */
+static void assert_isotropic_closed_form(double lame, double mu, double chk) {
+    double ks = mu * (3 * lame + 2 * mu) / (lame + mu), nu = lame / (2 * (lame + mu));
+    assert_true(near(lame, chk / 15, 1e-12, chk / 15) && near(mu, chk / 15, 1e-12, chk / 15));
+    assert_true(near(ks, chk / 6, 1e-12, chk / 6) && near(nu, 0.25, 1e-12, 1));
+}
+
 static void test_elastic_limit(void **state) {
     (void)state;
     const double k = 9e9;
@@ -119,8 +128,14 @@ static void test_elastic_limit(void **state) {
     assert_true(near(lame, mu, 1e-12, mu) && near(c1212, mu, 1e-12, mu));
     assert_true(near(c1111, lame + 2 * mu, 1e-12, mu) && near(c3333, lame + 2 * mu, 1e-12, mu));
     assert_true(near(c2233, lame, 1e-12, mu) && near(c2323, mu, 1e-12, mu));
-    double ks = c1212 * (3 * lame + 2 * c1212) / (lame + c1212), nu = lame / (2 * (lame + c1212));
-    assert_true(near(ks, ch * k / 6, 1e-12, ks) && near(nu, 0.25, 1e-12, 1));
+    assert_isotropic_closed_form(lame, c1212, ch * k);
+    /* and from the library's 6x6 law C_h K M (27): Mandel components carry sqrt 2 on each
+     * shear index, so M[0][1] = A_1122 but M[3][3] = 2 A_1212 */
+    double mm[6][6];
+    av_mandel_matrix(q, NULL, mm);
+    double lame_m = ch * k * mm[0][1], mu_m = ch * k * mm[3][3] / 2;
+    assert_true(near(ch * k * mm[0][0], lame_m + 2 * mu_m, 1e-12, mu));
+    assert_isotropic_closed_form(lame_m, mu_m, ch * k);
     /* the point: sigma_1i = 2 mu eps_1i, in one step or many, tangent 2 mu */
     double sigma[2], tan[2][2];
     av_point_trial(&law, &p, 3e-4, -7e-4, 10.0, sigma, tan);
@@ -132,8 +147,46 @@ static void test_elastic_limit(void **state) {
         av_point_commit(&law, &p, 1e-4, 0, 3600.0);
     assert_true(near(p.sigma12_pa, 2 * mu * 1e-3, 1e-12, 2 * mu * 1e-3));
     assert_true(near(p.sigma13_pa, 0, 1e-12, 2 * mu * 1e-3));
+    assert_true(p.lambda == NULL && p.sig == NULL); /* linear and intact: no per-direction state */
     av_point_release(&p);
     av_quad_free(q);
+}
+
+/* An intact linear point keeps no per-direction state (DESIGN.md section 2): up to just
+ * below the failure bound beta0 K sqrt(E12^2 + E13^2) = sigma_f no direction is looked at
+ * or stored; the first failure is what creates the flags. */
+static void test_intact_linear_point_has_no_directions(void **state) {
+    (void)state;
+    const double k = 1e9, sf = 1e5, e12 = 3e-5, e13 = -4e-5; /* |E| = 5e-5 */
+    const double etas[2] = {INFINITY, 1e11};
+    for (int v = 0; v < 2; v++) {
+        av_layer layer = fixture_layer(k, etas[v], 1.0, sf, 0.0);
+        av_quad *q = av_quad_new(8, 8, 0.0);
+        av_law law;
+        av_point p, c;
+        assert_int_equal(av_law_init(&law, &layer, q), AV_OK);
+        assert_int_equal(av_point_init(&law, &p), AV_OK);
+        /* 20 steps to 95 % of the bound, as a strain jump then creep at constant strain */
+        double scale = 0.95 * sf / (law.beta0 * k * hypot(e12, e13));
+        for (int s = 0; s < 20; s++) {
+            double d12 = s < 10 ? scale * e12 / 10 : 0, d13 = s < 10 ? scale * e13 / 10 : 0;
+            assert_int_equal(av_point_break(&law, &p, d12, d13, 600.0), 0);
+            av_point_commit(&law, &p, d12, d13, 600.0);
+            assert_true(p.lambda == NULL && p.sig == NULL && p.phi == 1.0);
+        }
+        assert_true(fabs(p.sigma13_pa) > 0);
+        assert_int_equal(av_point_copy(&law, &c, &p), AV_OK);
+        assert_true(c.lambda == NULL && c.sig == NULL);
+        av_point_release(&c);
+        /* past the bound (from the unrelaxed elastic state): bonds break, flags appear */
+        if (v == 0) {
+            assert_true(av_point_break(&law, &p, 0.1 * scale * e12, 0.1 * scale * e13, 1.0) > 0);
+            assert_non_null(p.lambda);
+            assert_null(p.sig);
+        }
+        av_point_release(&p);
+        av_quad_free(q);
+    }
 }
 
 /* Anisotropic fabric, elastic: sigma_ij = C_h K sum_kl A_ijkl eps_kl. */
@@ -242,6 +295,7 @@ int main(void) {
         cmocka_unit_test(test_mandel_uniform_is_31),
         cmocka_unit_test(test_mandel_anisotropic_is_29),
         cmocka_unit_test(test_elastic_limit),
+        cmocka_unit_test(test_intact_linear_point_has_no_directions),
         cmocka_unit_test(test_elastic_anisotropic_matches_a),
         cmocka_unit_test(test_viscous_limit_and_relaxation),
         cmocka_unit_test(test_trial_pure_commit_consistent),
