@@ -153,8 +153,8 @@ static void test_elastic_limit(void **state) {
 }
 
 /* An intact linear point keeps no per-direction state (DESIGN.md section 2): up to just
- * below the failure bound beta0 K sqrt(E12^2 + E13^2) = sigma_f no direction is looked at
- * or stored; the first failure is what creates the flags. */
+ * below the failure bound beta0 K sqrt(E12^2 + E13^2) = sigma_f no bond breaks and nothing
+ * is stored per direction; the first failure is what creates the flags. */
 static void test_intact_linear_point_has_no_directions(void **state) {
     (void)state;
     const double k = 1e9, sf = 1e5, e12 = 3e-5, e13 = -4e-5; /* |E| = 5e-5 */
@@ -166,7 +166,7 @@ static void test_intact_linear_point_has_no_directions(void **state) {
         av_point p, c;
         assert_int_equal(av_law_init(&law, &layer, q), AV_OK);
         assert_int_equal(av_point_init(&law, &p), AV_OK);
-        /* 20 steps to 95 % of the bound, as a strain jump then creep at constant strain */
+        /* ramped to 95 % of the bound over 10 steps, then held for 10 */
         double scale = 0.95 * sf / (law.beta0 * k * hypot(e12, e13));
         for (int s = 0; s < 20; s++) {
             double d12 = s < 10 ? scale * e12 / 10 : 0, d13 = s < 10 ? scale * e13 / 10 : 0;
