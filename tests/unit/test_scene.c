@@ -213,6 +213,7 @@ static void test_symmetry(void **state) {
     av_result r;
     solve(d, &s, &r);
     assert_int_equal(r.status, AV_STATUS_OK);
+    assert_true(r.balance.relative_error < 1e-6);
     assert_int_equal(r.n_poles, 2);
     double f0 = r.poles[0].force_n, f1 = r.poles[1].force_n;
     assert_true(f0 > 0.0);
@@ -265,6 +266,11 @@ static void test_dynamic_matches_quasistatic(void **state) {
         set_number(sim, "tolerance", 1e-8);
         solve(d, &s[k], &r[k]);
         assert_int_equal(r[k].status, AV_STATUS_OK);
+        /* both integrators end in equilibrium along k1, not just near each other */
+        if (r[k].balance.relative_error >= 1e-6)
+            fprintf(stderr, "%s: balance %g\n", k ? "dynamic" : "quasi-static",
+                    r[k].balance.relative_error);
+        assert_true(r[k].balance.relative_error < 1e-6);
         cJSON_Delete(d);
     }
     assert_true(r[1].numerics.steps > 0 && r[1].numerics.iterations > 1000);
