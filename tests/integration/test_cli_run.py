@@ -59,6 +59,12 @@ def run_json(path, *extra):
     return p, (json.loads(p.stdout) if p.stdout.strip() else None)
 
 
+def assert_balanced(r):
+    """A scene that ran to status ok holds its driving weight along k1 to 1e-6."""
+    assert r["status"] == "ok"
+    assert r["balance"]["relative_error"] < 1e-6, r["balance"]
+
+
 def test_column_driving_force_is_the_weight_down_the_slope():
     p, r = run_json(CASES / "reference" / "column_one_layer.json")
     assert p.returncode == 0, p.stderr
@@ -68,7 +74,7 @@ def test_column_driving_force_is_the_weight_down_the_slope():
     assert len(r["design_sha256"]) == 64
     # rho g sin(psi) H w L = 300 x 9.81 x sin 30 x 1.0 x 1.0 x 5.0
     assert math.isclose(r["balance"]["driving_n"], 300 * 9.81 * 0.5 * 5.0, rel_tol=1e-9)
-    assert r["balance"]["relative_error"] < 1e-4
+    assert_balanced(r)
     assert r["numerics"]["cells"][1] == 10 and r["numerics"]["quadrature"] == [8, 6]  # draft: 0.1 m
     assert "mass_scaling" not in r["numerics"]
     # the guideline for H = 1 m at 300 kg/m^3 on 30 degrees, class III, by hand:
@@ -97,6 +103,8 @@ def test_same_key_for_reordered_design(tmp_path):
     _, a = run_json(CASES / "reference" / "column_one_layer.json")
     _, b = run_json(path)
     assert a["design_sha256"] == b["design_sha256"]
+    assert_balanced(a)
+    assert_balanced(b)
 
 
 def test_exports_match_the_result(tmp_path):
@@ -107,6 +115,7 @@ def test_exports_match_the_result(tmp_path):
     assert p.stdout == ""  # the result went to -o
     assert "100% done" in p.stderr  # progress
     r = json.loads(out.read_text())
+    assert_balanced(r)
     net = r["net"]
     with open(tmp_path / "csv" / "wires.csv") as f:
         wires = list(csv.DictReader(f))
