@@ -122,21 +122,31 @@ static void test_bulge(void **state) {
     assert_int_equal(av_net_build(&s, NULL, 0, 20.0, &net, NULL, 0), AV_OK);
     assert_int_equal(net.n_nodes, 55);
     double c2 = 1.5, c3 = 2.5 / 3;
-    int found = 0;
+    int found = 0, interior = 0;
     for (int i = 0; i < net.n_nodes; i++) {
         int edge = 0;
         for (int e = 0; e < 3; e++)
             edge |= on_panel_edge(&tri, net.x0[i], e);
-        if (edge)
+        /* barycentric coordinates of the node's (x2, x3) in the panel, by Cramer's rule */
+        const double(*v)[2] = tri.v;
+        double px = net.x0[i][1] - v[0][0], py = net.x0[i][2] - v[0][1];
+        double ax = v[1][0] - v[0][0], ay = v[1][1] - v[0][1];
+        double bx = v[2][0] - v[0][0], by = v[2][1] - v[0][1], det = ax * by - ay * bx;
+        double b2 = (px * by - py * bx) / det, b3 = (ax * py - ay * px) / det, b1 = 1 - b2 - b3;
+        if (edge) {
             assert_true(net.x0[i][0] == 20.0);
-        else
-            assert_true(net.x0[i][0] > 20.0 && net.x0[i][0] <= 20.3 + 1e-12);
+        } else {
+            interior++;
+            assert_true(b1 > 0 && b2 > 0 && b3 > 0);
+            assert_true(fabs(net.x0[i][0] - (20.0 + 0.3 * 27 * b1 * b2 * b3)) <= 1e-12 * 20.0);
+        }
         if (hypot(net.x0[i][1] - c2, net.x0[i][2] - c3) < 1e-9) {
             found = 1;
             assert_true(fabs(net.x0[i][0] - 20.3) < 1e-12);
         }
     }
     assert_true(found);
+    assert_int_equal(interior, 8 * 7 / 2); /* (N - 1)(N - 2) / 2 */
     /* rest lengths are the initial 3-D lengths: the net is unstressed as built */
     for (int w = 0; w < net.n_wires; w++) {
         const double *a = net.x0[net.wire[w][0]], *b = net.x0[net.wire[w][1]];
