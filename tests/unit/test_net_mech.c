@@ -1,7 +1,8 @@
 /*
  * test_net_mech.c — mechanics of the cable net relaxed with av_relax: the two-bar problem
  * against its exact large-displacement equilibrium (GSL root of the scalar equation),
- * Föppl–Hencky's clamped circular membrane against the six-neighbour lattice, tension
+ * Föppl–Hencky's clamped circular membrane against the six-neighbour lattice (built by
+ * hand, and by the net generator's regular subdivision of a flat panel), tension
  * only, a 3-D chain with a stiffness contrast of 1e6, the balance of wire forces, loads and
  * reactions, and the stiffness bound against the tangent (finite differences).
  */
@@ -124,13 +125,47 @@ static void test_two_bar_large_displacement(void **state) {
 }
 
 /* ---- Föppl–Hencky: clamped circular membrane under uniform pressure ---- */
+
+/* Relax a flat net of equilateral cells of edge l and axial stiffness es (N) in the
+ * (x2, x3) plane, clamped on a circle of radius a, under the pressure q (Pa) along x1
+ * shared as q times the lattice's area per node; compare the deflection of node centre
+ * with w0 = 0.645 a (q a / Y)^(1/3), Y = 2 E S / (sqrt 3 l) (the membrane stiffness E h
+ * of the lattice, Poisson 1/3), within 5 %. */
+static void assert_foppl_hencky(const char *what, const av_net *net, int centre, double a, double l,
+                                double es, double q) {
+    const double y = 2.0 * es / (sqrt(3.0) * l), cell = sqrt(3.0) / 2.0 * l * l;
+    int n = net->n_nodes, interior = 0;
+    double(*load)[3] = calloc((size_t)n, sizeof *load);
+    assert_non_null(load);
+    for (int k = 0; k < n; k++)
+        if (!net->fixed[k]) {
+            load[k][0] = q * cell;
+            interior++;
+        }
+    double(*x)[3] = copy_x0(net);
+    av_relax_opts o = {1e-7, q * cell, 2000000, 1};
+    av_relax_stats st;
+    assert_int_equal(av_net_relax(net, 0.0, (const double(*)[3])load, &o, x, &st), AV_OK);
+    double w0 = 0.645 * a * cbrt(q * a / y);
+    double got = x[centre][0] - net->x0[centre][0];
+    printf("# Foppl-Hencky, %s: %d free nodes, %d wires, %ld iterations, w0 = %.5f m, "
+           "closed form %.5f m (error %+.2f %%)\n",
+           what, interior, net->n_wires, st.iterations, got, w0, 100.0 * (got / w0 - 1.0));
+    assert_true(fabs(got / w0 - 1.0) <= 0.05);
+    /* the deflection is largest at the centre and the net bulges along the load */
+    for (int k = 0; k < n; k++) {
+        double w = x[k][0] - net->x0[k][0];
+        assert_true(w >= -1e-12 && w <= got + 1e-12);
+    }
+    free(x);
+    free(load);
+}
+
 static void test_foppl_hencky_lattice(void **state) {
     (void)state;
-    /* triangular lattice of edge l in the (x2, x3) plane, clamped on the circle r = a, the
-     * pressure q along x1 shared as q times the lattice's area per node */
+    /* a triangular lattice of edge l built by hand, its ring of nodes nearest the circle
+     * r = a moved onto it */
     const double a = 1.0, l = a / 12.0, es = 1.0e4, q = 20.0;
-    const double y = 2.0 * es / (sqrt(3.0) * l); /* membrane stiffness E h, N/m; nu = 1/3 */
-    const double cell = sqrt(3.0) / 2.0 * l * l;
     const int m = 14; /* lattice indices -m..m cover the disc */
     const int side = 2 * m + 1;
     int *id = malloc((size_t)side * side * sizeof *id);
@@ -175,42 +210,59 @@ static void test_foppl_hencky_lattice(void **state) {
         }
     av_net net;
     net_alloc(&net, n, nw);
-    double(*load)[3] = calloc((size_t)n, sizeof *load);
-    assert_non_null(load);
-    int centre = -1, interior = 0;
+    int centre = -1;
     for (int k = 0; k < n; k++) {
         net.x0[k][1] = pos[k][0];
         net.x0[k][2] = pos[k][1];
         net.fixed[k] = fixed[k];
-        if (!fixed[k]) {
-            load[k][0] = q * cell;
-            interior++;
-        }
         if (hypot(pos[k][0], pos[k][1]) < 1e-12) centre = k;
     }
     for (int w = 0; w < nw; w++)
         add_wire(&net, w, pairs[w][0], pairs[w][1], es);
     assert_true(centre >= 0);
-
-    double(*x)[3] = copy_x0(&net);
-    av_relax_opts o = {1e-7, q * cell, 2000000, 1};
-    av_relax_stats st;
-    assert_int_equal(av_net_relax(&net, 0.0, (const double(*)[3])load, &o, x, &st), AV_OK);
-    double w0 = 0.6448 * a * cbrt(q * a / y);
-    double got = x[centre][0];
-    printf("# Foppl-Hencky: %d free nodes, %d wires, %ld iterations, w0 = %.5f m, "
-           "closed form %.5f m (error %+.2f %%)\n",
-           interior, nw, st.iterations, got, w0, 100.0 * (got / w0 - 1.0));
-    assert_true(fabs(got / w0 - 1.0) <= 0.05);
-    /* the deflection is largest at the centre and the net bulges along the load */
-    for (int k = 0; k < n; k++)
-        assert_true(x[k][0] >= -1e-12 && x[k][0] <= got + 1e-12);
-    free(x);
-    free(load);
+    assert_foppl_hencky("hand-built lattice", &net, centre, a, l, es, q);
     free(pairs);
     free(id);
     free(pos);
     free(fixed);
+    av_net_release(&net);
+}
+
+static void test_foppl_hencky_generated_panel(void **state) {
+    (void)state;
+    /* the library's own mesh: one flat explicit equilateral panel of side 4a centred on the
+     * origin, cut by the regular subdivision into N = 48 (edge l = a / 12; N is a multiple
+     * of 3, so the centroid is a node); the nodes nearest the circle r = a and all beyond
+     * it are fixed where they are (the clamped edge is the lattice's ragged ring) */
+    const double a = 1.0, side = 4.0 * a, es = 1.0e4, q = 20.0, r_out = side / sqrt(3.0);
+    const int n_div = 48;
+    const double l = side / n_div;
+    av_panel tri = {{{0.0, r_out}, {-0.5 * side, -0.5 * r_out}, {0.5 * side, -0.5 * r_out}}};
+    av_net_spec s;
+    memset(&s, 0, sizeof s);
+    s.present = 1;
+    s.n_panels = 1;
+    s.panels = &tri;
+    s.mesh_m = l;
+    s.sag_m = 0.0;                         /* flat: the closed form starts from a plane membrane */
+    s.wire = (av_wire_prop){es, 1.0, 0.0}; /* E S = es */
+    s.perimeter = s.wire;
+    av_net net;
+    char msg[256];
+    assert_int_equal(av_net_build(&s, NULL, 0, 0.0, &net, msg, sizeof msg), AV_OK);
+    assert_int_equal(net.n_nodes, (n_div + 1) * (n_div + 2) / 2);
+    int centre = -1;
+    for (int k = 0; k < net.n_nodes; k++) {
+        double r = hypot(net.x0[k][1], net.x0[k][2]);
+        assert_true(net.x0[k][0] == 0.0);
+        net.fixed[k] = r > a - 0.5 * l;
+        net.mass_kg[k] = 0.0; /* weightless: the closed form has the pressure alone */
+        if (r < 1e-9 * a) centre = k;
+    }
+    for (int w = 0; w < net.n_wires; w++) /* the generator's lattice: equilateral, edge l */
+        assert_true(fabs(net.l0_m[w] - l) <= 1e-12 * l && net.es_n[w] == es);
+    assert_true(centre >= 0);
+    assert_foppl_hencky("generated panel", &net, centre, a, l, es, q);
     av_net_release(&net);
 }
 
@@ -412,6 +464,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_two_bar_large_displacement),
         cmocka_unit_test(test_foppl_hencky_lattice),
+        cmocka_unit_test(test_foppl_hencky_generated_panel),
         cmocka_unit_test(test_hanging_chain_stiffness_contrast),
         cmocka_unit_test(test_compressed_wire_carries_nothing),
         cmocka_unit_test(test_force_balance_row_net),
