@@ -139,6 +139,8 @@ def test_bad_request(daemon, case):
             assert err["path"].startswith(ptr[:-1]), (where, err)
         elif ptr is not None:
             assert err["path"] == ptr, (where, err)
+        if "msg" in case:
+            assert case["msg"] in err["message"], (where, err)
         if status == 405:
             assert r.header("allow"), where
         if status == 422 and r.json().get("errors"):
@@ -147,6 +149,29 @@ def test_bad_request(daemon, case):
     # ... and the daemon answers the next request.
     h = send(daemon.port, "GET", "/api/v1/health")
     assert h is not None and h.status == 200 and h.json()["status"] == "ok", where
+
+
+def header_limit(name):
+    """The value of a #define of include/avanet/design.h."""
+    text = (REPO / "include" / "avanet" / "design.h").read_text()
+    return int(re.search(rf"#define {name} (\d+)", text).group(1))
+
+
+def test_the_cell_limit_case_exceeds_the_cell_limit(daemon):
+    """enormous-cells is refused by the cell count, not by condition (47): its cells are
+    more than AV_MAX_CELLS, the message says so and names the limit."""
+    limit = header_limit("AV_MAX_CELLS")
+    case = next(c for c in CASES if c["id"] == "enormous-cells")
+    r = send(daemon.port, "POST", "/api/v1/validate", {"Content-Type": "application/json"},
+             body_of(case))
+    assert r.status == 422
+    errors = r.json()["errors"]
+    assert [e["path"] for e in errors] == ["/simulation/cell_m"], errors  # (47) holds
+    m = re.search(r"gives (\d+) x (\d+) = (\d+) snow cells; the limit is (\d+)",
+                  errors[0]["message"])
+    assert m, errors
+    n2, n3, cells, stated = map(int, m.groups())
+    assert n2 * n3 == cells > limit and stated == limit
 
 
 def test_stalled_connections_do_not_block_others(daemon):
