@@ -1,7 +1,9 @@
 """Crash safety: 20 jobs, the daemon killed with SIGKILL at random moments over 10 rounds
-(every other one while a job is seen running) and started again each time. Afterwards no acknowledged job is lost, every job is done,
-every stored result carries the hash of its own design (recomputed by `avanet run` from the
-stored design text), and SQLite finds the file intact."""
+(every other one while a job is seen running) and started again each time. Afterwards no
+acknowledged job is lost, every job is done, every stored result carries the hash of its
+own design (recomputed by `avanet run` from the stored design text) and is the result
+`avanet run` gives for that text in every field but the timings (so a truncated or partial
+result is caught), and SQLite finds the file intact."""
 import json
 import random
 import sqlite3
@@ -25,13 +27,23 @@ def design(i):
     return d
 
 
-def cli_key(text, tmp_path):
-    """design_sha256 of the design text as the CLI computes it, independently of the daemon."""
+def cli_result(text, tmp_path):
+    """The result of the design text as the CLI computes it, independently of the daemon."""
     path = tmp_path / "check.json"
     path.write_text(text)
     p = subprocess.run([BIN, "run", str(path), "--quiet"], capture_output=True, timeout=300)
     assert p.returncode in (0, 1), p.stderr
-    return json.loads(p.stdout)["design_sha256"]
+    return json.loads(p.stdout)
+
+
+def without_timings(result):
+    """A result without what differs from run to run of the same design: the solver's wall
+    time and each effect's time. The solve itself is deterministic (one thread per job)."""
+    r = json.loads(json.dumps(result))
+    del r["numerics"]["wall_s"]
+    for effect in r["effects"]:
+        del effect["time_s"]
+    return r
 
 
 def test_kill_9_at_random_moments_loses_nothing(tmp_path):
@@ -75,5 +87,8 @@ def test_kill_9_at_random_moments_loses_nothing(tmp_path):
     assert sorted(r[0] for r in rows) == sorted(acknowledged), seed  # none lost, none extra
     for job, key, state, text, rkey, result in rows:
         assert state == "done" and rkey == key, (seed, job, state)
-        assert json.loads(result)["design_sha256"] == key, (seed, job)
-        assert cli_key(text, tmp_path) == key, (seed, job)
+        stored = json.loads(result)
+        assert stored["design_sha256"] == key, (seed, job)
+        cli = cli_result(text, tmp_path)
+        assert cli["design_sha256"] == key, (seed, job)
+        assert without_timings(stored) == without_timings(cli), (seed, job)
