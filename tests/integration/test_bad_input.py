@@ -1,98 +1,16 @@
 """Malformed and hostile requests from the table data/bad_requests.jsonl, each sent to one
 running daemon: it must answer with the listed 4xx and a JSON error naming the field, and
 then still answer the next request (a health check after every case)."""
-import copy
 import json
 import re
 import socket
 import time
-from pathlib import Path
 
 import pytest
 
-from avanet_daemon import REPO, Daemon, load_design
+from avanet_daemon import REPO, Daemon
+from bad_requests import BASES, CASES, body_of, request_of
 from http_raw import send
-
-TABLE = Path(__file__).resolve().parent / "data" / "bad_requests.jsonl"
-BASES = {
-    "column": load_design("column"),
-    "two_span": json.loads((REPO / "cases" / "reference" / "two_span.json").read_text()),
-    "material": json.loads((REPO / "cases" / "material" / "example_rve.json").read_text()),
-}
-
-
-def load_table():
-    cases = []
-    for n, line in enumerate(TABLE.read_text().splitlines(), 1):
-        if line.strip() and not line.startswith("#"):
-            c = json.loads(line)
-            c["line"] = n
-            cases.append(c)
-    return cases
-
-
-CASES = load_table()
-
-MACRO = re.compile(rb"@(nest|onest|str|digits|hex|rep)\(([^)]*)\)")
-
-
-def expand(text):
-    """The bytes of a table text with its macros expanded (see the table's header)."""
-    def one(m):
-        name, arg = m.group(1).decode(), m.group(2)
-        if name == "hex":
-            return bytes.fromhex(arg.decode())
-        if name == "rep":
-            n, _, what = arg.partition(b",")
-            return what.replace(b"\\,", b",") * int(n)
-        n = int(arg)
-        return {"nest": b"[" * n + b"]" * n, "onest": b'{"a":' * n + b"1" + b"}" * n,
-                "str": b"x" * n, "digits": b"1" * n}[name]
-    return MACRO.sub(one, text.encode("utf-8"))
-
-
-def pointer_parts(ptr):
-    return [p.replace("~1", "/").replace("~0", "~") for p in ptr.split("/")[1:]]
-
-
-def locate(doc, ptr):
-    """(container, key) of a JSON Pointer inside doc; list indices become ints."""
-    parts = pointer_parts(ptr)
-    node = doc
-    for p in parts[:-1]:
-        node = node[int(p)] if isinstance(node, list) else node[p]
-    last = parts[-1]
-    return node, int(last) if isinstance(node, list) else last
-
-
-def body_of(case):
-    if "body" in case:
-        return expand(case["body"])
-    base = case.get("base", "column")
-    if base == "none":
-        return b""
-    doc = copy.deepcopy(BASES[base])
-    for ptr, value in case.get("set", {}).items():
-        node, key = locate(doc, ptr)
-        node[key] = expand(value).decode() if isinstance(value, str) else value
-    for ptr in case.get("del", []):
-        node, key = locate(doc, ptr)
-        del node[key]
-    raws = {}
-    for i, (ptr, text) in enumerate(case.get("raw", {}).items()):
-        mark = f"@@raw{i}@@"
-        raws[mark] = expand(text)
-        if ptr:
-            node, key = locate(doc, ptr)
-            node[key] = mark
-    out = json.dumps(doc).encode()
-    for mark, data in raws.items():
-        if f'"{mark}"'.encode() in out:
-            out = out.replace(f'"{mark}"'.encode(), data)
-        else:
-            out += data  # pointer "": after the document
-    return out
-
 
 @pytest.fixture(scope="module")
 def daemon(tmp_path_factory):
@@ -111,17 +29,7 @@ def test_the_table_is_large_and_unique():
 
 @pytest.mark.parametrize("case", CASES, ids=[c["id"] for c in CASES])
 def test_bad_request(daemon, case):
-    method = case.get("m", "POST")
-    target = expand(case.get("p", "/api/v1/validate"))
-    body = body_of(case)
-    headers = {}
-    if body or method == "POST":
-        headers["Content-Type"] = "application/json"
-    for k, v in case.get("h", {}).items():
-        if v is None:
-            headers.pop(k, None)
-        else:
-            headers[k] = v
+    method, target, headers, body = request_of(case)
     status, code, ptr = case["expect"]
     r = send(daemon.port, method, target, headers, body, slow=case.get("slow"))
     where = f"line {case['line']} {case['id']}"
