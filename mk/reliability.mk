@@ -1,13 +1,20 @@
 # mk/reliability.mk — sanitizers, fuzzing and load (tests/fuzz, tests/load, scripts/).
 #
-#   make test-reliability       test-sanitize, then fuzz for 60 s per target (for CI)
+#   make test-reliability       test-sanitize, then each fuzz target: in CI (`make test`)
+#                               a fixed count, FUZZ_RUNS_CI=800000 executions from seed 1
+#                               per target, so CI repeats exactly what passed here
+#                               (measured 40 s for design, 60-80 s for http on the idle
+#                               2-core machine, about 60 s per target; some twice that
+#                               while other jobs run); run alone, 60 s per target by time
 #   make test-sanitize          unit + integration suites under ASan+UBSan, the daemon's
 #                               integration tests under TSan, `avanet run` on two reference
 #                               cases under valgrind
 #   make fuzz FUZZ_SECONDS=N    each libFuzzer target for N s (default 60) on its corpus
-#   make fuzz-regress           each target once over its corpus (crash inputs included)
+#   make fuzz-regress           each target once over its corpus (regress-* inputs included)
 #   make load                   200 connections for 60 s against a fresh daemon
-#                               (tests/load/load.py; not part of make test)
+#                               (tests/load/; fails on a 5xx, an unanswered request, a
+#                               job not done after the drain, RSS growth past 16 MB;
+#                               not part of make test)
 #
 # Each sanitizer has its own build tree, so the objects of one never mix with another's.
 
@@ -22,8 +29,8 @@ FUZZ_TARGETS := design http
 .PHONY: test-reliability test-sanitize sanitize-deps sanitize-asan sanitize-tsan \
         sanitize-valgrind fuzz fuzz-deps fuzz-build fuzz-regress load
 
-# Part of `make test` (with FUZZ_RUNS set there): sanitizers, then each fuzzer (60 s, or
-# FUZZ_RUNS seeded executions).
+# Part of `make test`, which sets FUZZ_RUNS=$(FUZZ_RUNS_CI): sanitizers, then each fuzzer
+# for FUZZ_RUNS seeded executions (scripts/fuzz.sh), or for 60 s when FUZZ_RUNS is unset.
 test-reliability:
 	@$(MAKE) --no-print-directory test-sanitize
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
