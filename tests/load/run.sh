@@ -9,7 +9,8 @@
 #   - resident memory growth past AVANET_LOAD_RSS_MB (default 16 MB): drained RSS above
 #     the RSS before the load + the bound. Measured growth: 7.1 MB after 10 s, 7.2 MB
 #     after 60 s (180 000 requests), so it is the 200 connections' buffers and SQLite's
-#     page cache, not the requests; a leak of 60 bytes a request would pass the bound.
+#     page cache, not the requests; a leak of 100 bytes a request (12 MB over 120 000)
+#     would not pass.
 # Usage: tests/load/run.sh BUILD/avanet
 set -e
 BIN=${1:-build/avanet}
@@ -23,15 +24,15 @@ trap 'kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT
 . scripts/serve-one-job.sh
 serve_one_job "$BIN" "$DESIGN"
 rss() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$pid/status"; }
-# jobs STATE: how many jobs the daemon's database holds in that state.
-jobs() { curl -s "$base/metrics" | sed -n "s/^avanet_jobs{status=\"$1\"} \([0-9]*\)$/\1/p"; }
+# jobs_in STATE: how many jobs the daemon's database holds in that state.
+jobs_in() { curl -s "$base/metrics" | sed -n "s/^avanet_jobs{status=\"$1\"} \([0-9]*\)$/\1/p"; }
 before=$(rss)
 /usr/bin/python3 tests/load/load.py "$port" "$job" "$DESIGN" --connections "$CONN" \
     --seconds "$SECONDS_" >"$tmp/out.json"
 after=$(rss)
 # Let the jobs the submissions queued be solved (none queued, none running), then look again.
 for _ in $(seq 600); do
-    [ "$(jobs queued)" = 0 ] && [ "$(jobs running)" = 0 ] && break
+    [ "$(jobs_in queued)" = 0 ] && [ "$(jobs_in running)" = 0 ] && break
     sleep 0.2
 done
 drained=$(rss)
@@ -45,10 +46,10 @@ fivexx=$(field 5xx)
 [ "$fivexx" = 0 ] || { echo "load: $fivexx answers were 5xx"; fail=1; }
 failures=$(field failures)
 [ "$failures" = 0 ] || { echo "load: $failures requests got no answer (see \"failed\")"; fail=1; }
-done_=$(jobs done)
+done_=$(jobs_in done)
 accepted=$(sed -n 's/^  "202": \([0-9]*\).*/\1/p' "$tmp/out.json")
 for s in queued running failed cancelled; do
-    n=$(jobs $s)
+    n=$(jobs_in $s)
     [ "$n" = 0 ] || { echo "load: $n jobs $s after the drain"; fail=1; }
 done
 # the first design and every accepted (202) submission, each a job of its own
