@@ -46,7 +46,7 @@ fivexx=$(field 5xx)
 [ "$fivexx" = 0 ] || { echo "load: $fivexx answers were 5xx"; fail=1; }
 failures=$(field failures)
 [ "$failures" = 0 ] || { echo "load: $failures requests got no answer (see \"failed\")"; fail=1; }
-done_=$(jobs_in done)
+done_=$(jobs_in "done")
 accepted=$(sed -n 's/^  "202": \([0-9]*\).*/\1/p' "$tmp/out.json")
 for s in queued running failed cancelled; do
     n=$(jobs_in $s)
