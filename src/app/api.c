@@ -343,13 +343,23 @@ cleanup:
     av_job_row_free(&row);
 }
 
+/*
+ * The material driver runs inside the HTTP thread (it is answered at once), so while it
+ * runs that thread answers nobody else. Its limits here are tighter than those of
+ * `avanet material`: steps * n_theta * n_mu <= 2e6 (the bond updates, about 0.05 s of one
+ * core) and 10 000 steps (the answer holds 4 x 10 001 numbers of at most 25 bytes, 1 MB;
+ * the per-step work and printing take about 0.04 s). At the format's own limits, 10^6
+ * steps on a 16 x 12 quadrature, one request took 5 s and answered 71 MB.
+ */
+static const av_material_limits http_material = {"POST /api/v1/material", 10000, 2e6};
+
 static void material(av_server *s, const av_request *req, av_response *resp) {
     (void)s;
     av_errors e;
     av_errors_init(&e);
     cJSON *root = parse_body(req, resp);
     if (root) {
-        cJSON *out = av_material_run(root, &e);
+        cJSON *out = av_material_run_within(root, &http_material, &e);
         if (out)
             reply_json(resp, 200, out);
         else if (e.count)

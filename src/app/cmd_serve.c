@@ -23,7 +23,7 @@
 static void usage(void) {
     fputs("usage: avanet serve [--listen 127.0.0.1] [--port 8080] [--db avanet.db] [--web web]\n"
           "                    [--workers N] [--token-file F] [--budget-s S] [--queue N]\n"
-          "                    [--cases DIR]\n",
+          "                    [--cases DIR] [--timeout-s S]\n",
           stderr);
 }
 
@@ -75,6 +75,8 @@ static int parse_args(int argc, char **argv, av_serve_config *c) {
             bad = parse_int(v, 1, 256, &c->workers);
         else if (strcmp(a, "--queue") == 0)
             bad = parse_int(v, 1, 1000000, &c->queue_limit);
+        else if (strcmp(a, "--timeout-s") == 0) /* 0 would be libmicrohttpd's "never" */
+            bad = parse_int(v, 1, 86400, &c->timeout_s);
         else if (strcmp(a, "--budget-s") == 0) {
             char *end = NULL;
             c->budget_s = strtod(v, &end);

@@ -12,6 +12,8 @@
  *               into steps equal time steps; the macro strain is linear between points
  *               and each step's increment is spread evenly over it.
  *   work        steps * n_theta * n_mu <= 2e8 (a bound on the cost of one request).
+ *   A caller may bound steps and the work tighter (av_material_run_within): the HTTP
+ *   service does, since it answers inside its own threads.
  * Each step breaks the bonds that fail in it (av_point_break) and is then accepted.
  * Output: rve {volume_m3, radius_m, beta0, c_h} of the initial fabric, matrix_m (27) of
  * the initial fabric, and time_s, sigma12_pa, sigma13_pa, bond_fraction (steps + 1 each).
@@ -215,7 +217,33 @@ nomem:
     return NULL;
 }
 
+/* The format's bound on the work, then the caller's tighter ones. */
+static void check_work(const path *pa, const int quad_n[2], const av_material_limits *lim,
+                       av_errors *e) {
+    int dirs = quad_n[0] * quad_n[1];
+    double work = (double)pa->steps * dirs;
+    if (work > WORK_MAX) {
+        av_errors_add(e, "/path/steps",
+                      "is %d; steps * n_theta * n_mu must be <= %g (here n_theta * n_mu = %d)",
+                      pa->steps, WORK_MAX, dirs);
+    } else if (lim && pa->steps > lim->steps_max) {
+        av_errors_add(e, "/path/steps",
+                      "is %d; %s answers at most %d steps (the answer holds 4 series of "
+                      "steps + 1 numbers); run avanet material for longer paths",
+                      pa->steps, lim->who, lim->steps_max);
+    } else if (lim && work > lim->work_max) {
+        av_errors_add(e, "/path/steps",
+                      "is %d; %s takes steps * n_theta * n_mu <= %g (here %d * %d = %g); "
+                      "fewer steps or a coarser quadrature, or run avanet material",
+                      pa->steps, lim->who, lim->work_max, pa->steps, dirs, work);
+    }
+}
+
 cJSON *av_material_run(const cJSON *request, av_errors *e) {
+    return av_material_run_within(request, NULL, e);
+}
+
+cJSON *av_material_run_within(const cJSON *request, const av_material_limits *lim, av_errors *e) {
     static const char *const keys[] = {"layer", "quadrature", "path", NULL};
     path pa = {0, NULL, 0};
     av_quad *quad = NULL;
@@ -231,10 +259,7 @@ cJSON *av_material_run(const cJSON *request, av_errors *e) {
         av_errors_add(e, "/layer", "is required (a layer object of the design)");
     read_quadrature(request, quad_n, e);
     read_path(request, &pa, e);
-    if (e->count == before && (double)pa.steps * quad_n[0] * quad_n[1] > WORK_MAX)
-        av_errors_add(e, "/path/steps",
-                      "is %d; steps * n_theta * n_mu must be <= %g (here n_theta * n_mu = %d)",
-                      pa.steps, WORK_MAX, quad_n[0] * quad_n[1]);
+    if (e->count == before) check_work(&pa, quad_n, lim, e);
     if (e->count != before) goto cleanup;
     quad = av_quad_new(quad_n[0], quad_n[1], layer.fabric_a);
     if (!quad) {
