@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -112,6 +113,17 @@ static int append_body(request *r, const char *data, size_t n) {
     return 0;
 }
 
+/* RFC 9112 3.2.2: a server accepts a request target in absolute form ("http://host/path");
+ * the resource is its path ("/" when it has none), checked like any other. */
+static const char *origin_form(const char *url) {
+    const char *rest = strncasecmp(url, "http://", 7) == 0    ? url + 7
+                       : strncasecmp(url, "https://", 8) == 0 ? url + 8
+                                                              : NULL;
+    if (!rest) return url;
+    const char *slash = strchr(rest, '/');
+    return slash ? slash : "/";
+}
+
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const char *url,
                                   const char *method, const char *version, const char *upload_data,
                                   size_t *upload_data_size, void **con_cls) {
@@ -123,7 +135,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         if (!r) return MHD_NO;
         r->t0 = av_mono_s();
         snprintf(r->method, sizeof r->method, "%s", method);
-        r->path = strdup(url);
+        r->path = strdup(origin_form(url));
         *con_cls = r;
         if (!r->path) return MHD_NO;
         enum MHD_Result ret;

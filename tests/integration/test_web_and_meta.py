@@ -5,6 +5,7 @@ import os
 import socket
 
 from avanet_daemon import REPO, load_design
+from http_raw import send
 
 SECRET = "top-secret-content-1234"
 
@@ -19,6 +20,9 @@ def make_web(tmp_path):
     (tmp_path / "secret.txt").write_text(SECRET)
     os.symlink(tmp_path / "secret.txt", web / "escape.txt")
     os.symlink(tmp_path, web / "up")
+    # Links that stay inside web/ are served like the files they name.
+    os.symlink(web / "js" / "app.js", web / "app-link.js")
+    os.symlink("js", web / "scripts")
     return web
 
 
@@ -47,6 +51,24 @@ def test_static_files_and_mime_types(serve, tmp_path):
     assert d.request("HEAD", "/js/app.js").status == 200
 
 
+def test_symlinks_inside_web_are_served(serve, tmp_path):
+    d = serve(web=make_web(tmp_path))
+    for target in ("/app-link.js", "/scripts/app.js"):
+        r = d.get(target)
+        assert r.status == 200, (target, r.body)
+        assert r.body == b"export const x = 1;\n", target
+        assert r.header("Content-Type").startswith("text/javascript"), target
+
+
+def test_absolute_form_target_is_the_path_of_the_url(serve, tmp_path):
+    # RFC 9112 3.2.2: a server accepts the absolute form; its path is the resource.
+    d = serve(web=make_web(tmp_path))
+    for target in ("http://x/js/app.js", "HTTP://127.0.0.1:1/js/app.js"):
+        r = send(d.port, "GET", target)
+        assert r.status == 200 and r.body == b"export const x = 1;\n", (target, r.status)
+    assert send(d.port, "GET", "http://x/api/v1/health").json()["status"] == "ok"
+
+
 def test_path_traversal_is_404_and_leaks_nothing(serve, tmp_path):
     d = serve(web=make_web(tmp_path))
     targets = [
@@ -56,16 +78,19 @@ def test_path_traversal_is_404_and_leaks_nothing(serve, tmp_path):
         "/js/..%5c..%5csecret.txt", "//" + str(tmp_path / "secret.txt"),
         "/" + str(tmp_path / "secret.txt"), "/%00/../secret.txt", "/js/./app.js",
         "/" + "../" * 20 + "etc/passwd",
+        # absolute form (RFC 9112 3.2.2): the path after the authority is checked the same
+        "http://x/../secret.txt", "http://x/js/../../secret.txt", "http://x/%2e%2e/secret.txt",
+        "HTTP://x/../secret.txt", "http://x/escape.txt", "http://x/up/secret.txt",
+        "http://x/..", "http://../secret.txt",
     ]
     for t in targets:
         answer = raw_get(d.port, t)
         status = int(answer.split(b" ")[1])
-        assert status == 404 or status == 400, (t, answer[:200])
+        assert status == 404, (t, answer[:200])
         assert SECRET.encode() not in answer, t
         assert b"root:" not in answer, t
-        if status == 404:
-            body = answer.partition(b"\r\n\r\n")[2]
-            assert json.loads(body)["error"]["code"] == "not_found", t
+        body = answer.partition(b"\r\n\r\n")[2]
+        assert json.loads(body)["error"]["code"] == "not_found", t
 
 
 def test_examples_list_cases(serve):
