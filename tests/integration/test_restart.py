@@ -1,8 +1,11 @@
 """Crash and shutdown: kill -9 while jobs run, restart, every job finishes and the database is
-intact; SIGTERM puts a running job back in the queue and exits 0."""
+intact; SIGTERM puts a running job back in the queue and exits 0; a result solved before a
+restart is answered from the cache after it; while shutting down, open connections get 503
+and new ones are not accepted."""
 import http.client
 import json
 import signal
+import socket
 import sqlite3
 import time
 
@@ -59,7 +62,43 @@ def test_sigterm_requeues_running_job_and_exits_0(serve, tmp_path):
     assert again.stop(signal.SIGINT) == 0
 
 
-def test_503_on_open_connections_while_shutting_down(serve):
+def test_result_solved_before_a_restart_is_cached_after_it(serve):
+    d = serve("--workers", "1")
+    first = d.submit(FAST).json()
+    assert first["cached"] is False
+    assert d.wait(first["job"])["status"] == "done"
+    before = d.get(f"/api/v1/jobs/{first['job']}/result").body
+    assert d.stop() == 0
+    again = serve("--workers", "1")
+    r = again.submit(FAST)
+    assert r.status == 200, r.body
+    sub = r.json()
+    assert sub["cached"] is True and sub["status"] == "done" and sub["key"] == first["key"]
+    assert again.get(f"/api/v1/jobs/{sub['job']}/result").body == before
+    assert again.metric("avanet_solve_seconds_count") == 0  # nothing was solved again
+    assert again.metric("avanet_cache_hits_total") == 1
+
+
+def connect_and_ask(port):
+    """A new connection asking for health: "refused", "closed" (accepted, then closed with no
+    answer), "silent" (no answer within 1 s), or the status of the answer."""
+    try:
+        s = socket.create_connection(("127.0.0.1", port), timeout=1)
+    except ConnectionRefusedError:
+        return "refused"
+    try:
+        s.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+        data = s.recv(4096)
+    except (ConnectionResetError, BrokenPipeError):
+        return "closed"
+    except socket.timeout:
+        return "silent"
+    finally:
+        s.close()
+    return int(data.split(b" ")[1]) if data else "closed"
+
+
+def test_503_on_open_connections_and_new_ones_refused_while_shutting_down(serve):
     # The full example takes seconds per creep step, so the service stays in its shutdown
     # (waiting for the solve to reach its next step) long enough to be asked.
     example = json.loads((REPO / "cases" / "example.json").read_text())
@@ -82,6 +121,16 @@ def test_503_on_open_connections_while_shutting_down(serve):
         time.sleep(0.01)
     assert r.status == 503, body
     assert body["error"]["code"] == "shutting_down"
+    # New connections: the listening socket is closed right after the flag that answers 503
+    # is set, so one made in between may still be answered 503, never 200.
+    deadline = time.monotonic() + 10
+    while (got := connect_and_ask(d.port)) == 503 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert got in ("refused", "closed", "silent"), got
+    assert connect_and_ask(d.port) in ("refused", "closed", "silent")
+    # ... while the daemon is still there, draining: the solve's step (tens of seconds
+    # here) has not ended.
+    assert d.proc.poll() is None
     conn.close()
     # The exit itself waits for the step to end, which under sanitizers can take minutes;
     # the clean exit and the re-queue are the business of the SIGTERM test above.
