@@ -165,9 +165,13 @@ typedef struct av_result {
 void av_result_release(av_result *r);
 
 /**
- * Hooks the caller may give the solver. progress() is called at least once per creep
- * step with the fraction done (0..1) and an estimate of the seconds left; a non-zero
- * return asks the solver to stop, and av_solve() then returns AV_ECANCEL.
+ * Hooks the caller may give the solver. progress() is called after every creep step and,
+ * within a step, every Newton iteration, every 64 relaxation iterations and every 50
+ * dynamic time steps, with the fraction done (0..1; within a quasi-static step it stays at
+ * the step's start) and an estimate of the seconds left, negative while there is none
+ * (until two steps are done: the first also holds the elastic response and is no measure
+ * of the others). A non-zero return asks the solver to stop, and av_solve() then returns
+ * AV_ECANCEL.
  */
 typedef struct av_hooks {
     int (*progress)(void *ctx, double fraction, double eta_s);

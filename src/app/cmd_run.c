@@ -134,12 +134,16 @@ static int exports(const cJSON *result, const char *csv_dir, const char *vtk_dir
     return ok;
 }
 
-/* Progress on stderr: one line per whole percent. */
+/* Progress on stderr: one line per whole percent, with the time left once the solver has
+ * an estimate. */
 static int progress(void *ctx, double fraction, double eta_s) {
     int *last = ctx, pct = (int)(fraction * 100.0);
     if (pct != *last) {
         *last = pct;
-        fprintf(stderr, "avanet: %3d%% done, about %.0f s left\n", pct, eta_s > 0 ? eta_s : 0);
+        if (eta_s >= 0)
+            fprintf(stderr, "avanet: %3d%% done, about %.0f s left\n", pct, eta_s);
+        else
+            fprintf(stderr, "avanet: %3d%% done\n", pct);
     }
     return 0;
 }

@@ -20,7 +20,8 @@ typedef struct worker {
     /* Guarded by pool->lock. */
     int64_t job; /* 0 when idle */
     int cancel;
-    double progress, eta_s;
+    double progress, eta_s; /* as the solver last said; eta_s < 0 while it has no estimate */
+    double cost_s, start_s; /* the design's cost estimate (< 0: none) and when it started */
 } worker;
 
 struct av_jobs {
@@ -55,6 +56,23 @@ static int on_progress(void *ctx, double fraction, double eta_s) {
     return stop;
 }
 
+/* The design's cost estimate (av_design_cost_s), s, or -1 when it cannot be read (the run
+ * then reports why). */
+static double design_cost_s(const char *design) {
+    double cost = -1.0;
+    av_scene scene = {0};
+    av_errors e;
+    av_errors_init(&e);
+    cJSON *root = av_json_parse(design, strlen(design), &e);
+    if (root && av_design_from_json(root, &scene, &e) == AV_OK) {
+        cost = av_design_cost_s(&scene);
+        av_scene_release(&scene);
+    }
+    cJSON_Delete(root);
+    av_errors_free(&e);
+    return cost;
+}
+
 /* The status string inside a result ("ok", "unstable", "failed"), and its first message. */
 static const char *result_status(const cJSON *r, const char **message) {
     const cJSON *st = cJSON_GetObjectItemCaseSensitive(r, "status");
@@ -77,6 +95,13 @@ static void solve_one(worker *w, av_cache *db, int64_t id) {
         av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, "job record unreadable");
         goto cleanup;
     }
+    /* Until the solver has its own estimate (two steps done) the job shows the predicted
+     * cost less the time spent. */
+    double cost = design_cost_s(design);
+    pthread_mutex_lock(&j->lock);
+    w->cost_s = cost;
+    w->start_s = mono_s();
+    pthread_mutex_unlock(&j->lock);
     av_hooks hooks = {on_progress, w};
     double t0 = mono_s();
     int rc = av_run_json(design, strlen(design), &hooks, &result, &e);
@@ -143,6 +168,7 @@ static void *worker_main(void *arg) {
         w->cancel = 0;
         w->progress = 0.0;
         w->eta_s = -1.0;
+        w->cost_s = -1.0;
         pthread_mutex_unlock(&j->lock);
 
         solve_one(w, db, id);
@@ -230,8 +256,13 @@ int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s) {
     pthread_mutex_lock(&j->lock);
     for (int i = 0; i < j->n_workers && !found; i++)
         if (j->workers[i].job == id) {
-            *progress = j->workers[i].progress;
-            *eta_s = j->workers[i].eta_s;
+            const worker *w = &j->workers[i];
+            *progress = w->progress;
+            *eta_s = w->eta_s;
+            if (w->eta_s < 0 && w->cost_s >= 0) {
+                double left = w->cost_s - (mono_s() - w->start_s);
+                *eta_s = left > 0 ? left : -1.0; /* past the estimate: unknown */
+            }
             found = 1;
         }
     pthread_mutex_unlock(&j->lock);

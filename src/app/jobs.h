@@ -5,8 +5,8 @@
  * what each worker is doing now (job id, progress, ETA, cancel flag). A job goes
  * queued -> running -> done | failed | cancelled. Cancelling and shutting down both reach a
  * running solve through the progress hook (design.h av_run_json), which the solver calls
- * every step: a cancelled job ends "cancelled", a job stopped by shutdown goes back to
- * "queued" and runs again at the next start.
+ * within and after every step: a cancelled job ends "cancelled", a job stopped by shutdown goes
+ * back to "queued" and runs again at the next start.
  */
 #ifndef AVANET_JOBS_H
 #define AVANET_JOBS_H
@@ -50,7 +50,11 @@ int av_jobs_submit(av_jobs *j, int64_t id);
  */
 int av_jobs_cancel(av_jobs *j, int64_t id);
 
-/** Progress (0..1) and ETA (s, negative when unknown) of a running job. Returns 1 if running. */
+/**
+ * Progress (0..1) and ETA (s, negative when unknown) of a running job: the solver's estimate
+ * once it has one, before that the design's cost estimate (av_design_cost_s) less the time
+ * spent. Returns 1 if running.
+ */
 int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s);
 
 /** Snapshot of the counters. */

@@ -136,6 +136,8 @@ int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, 
             av_contact_refresh(m);
             av_dof_number(m);
         }
+        if (s % AV_DYN_REFRESH == 0 && (rc = av_progress_poll(m, (double)s / n)) != AV_OK)
+            return rc;
         dof_masses(m, dyn, w->mass);
         dof_velocities(m, dyn, w->mass, w->v);
         double c = dyn->damping;

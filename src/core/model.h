@@ -69,6 +69,16 @@ typedef enum {
     AV_CELL_PASSED    /* under a node but already downstream of it: not caught */
 } av_cell_contact;
 
+/* What the caller's hooks were last told (solve.c), so that an integrator can call them
+ * within a step too: a step can last most of a run (the first holds the elastic response),
+ * and a cancel must not wait for its end. */
+typedef struct av_progress {
+    const av_hooks *hooks;  /* may be NULL */
+    double done;            /* fraction of the duration done when the current step began */
+    double share;           /* fraction of the duration the current step adds */
+    double eta_s, eta_at_s; /* last estimate of the seconds left (< 0: none yet), and when */
+} av_progress;
+
 typedef struct av_model {
     const av_scene *scene;
     double slope_rad, mu_ground; /* psi, tan(phi_s) */
@@ -123,10 +133,16 @@ typedef struct av_model {
     double dt;
     long steps_done;    /* accepted steps */
     double force_scale; /* the largest cell weight, N */
+    av_progress progress;
 } av_model;
 
 /* Wall-clock helpers for the per-effect timing. */
 double av_now(void);
+
+/* solve.c: call the caller's progress hook from within a step, within (0..1) of the step
+ * done (0 when unknown: the fraction stays at the step's start). AV_ECANCEL when the
+ * caller asks to stop, else AV_OK. */
+int av_progress_poll(const av_model *m, double within);
 
 /* --- grid.c --- */
 int av_model_build(av_model *m, const av_scene *s, char *msg, size_t msg_len);

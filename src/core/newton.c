@@ -536,6 +536,10 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             rc = AV_OK;
             break;
         }
+        if (av_progress_poll(m, 0.0) != AV_OK) {
+            rc = AV_ECANCEL;
+            break;
+        }
         ++*iterations;
         int src = newton_step(m, w, &t, lambda, step);
         if (src == AV_ENOMEM) {

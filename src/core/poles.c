@@ -44,6 +44,7 @@ static void pole_faces(av_model *m) {
 
 int av_poles_block(av_model *m, char *msg, size_t msg_len) {
     const av_scene *s = m->scene;
+    double t0 = av_now();
     for (int p = 0; p < s->n_poles; p++) {
         const av_pole *pole = &s->poles[p];
         if (pole->x2_m < 0.0 || pole->x2_m > s->width_m) {
@@ -67,5 +68,6 @@ int av_poles_block(av_model *m, char *msg, size_t msg_len) {
         }
     }
     pole_faces(m);
+    m->fx_time[AV_FX_POLES] += av_now() - t0;
     return AV_OK;
 }

@@ -16,6 +16,7 @@
 
 #define AV_MAX_ROUNDS 200
 #define AV_BALANCE_TOL 1e-7
+#define AV_POLL_EVERY 64 /* relaxation iterations are one residual each: cheap */
 
 int av_work_init(av_work *w, const av_model *m) {
     memset(w, 0, sizeof *w);
@@ -48,10 +49,12 @@ typedef struct qs_ctx {
     av_model *m;
     av_work *w;
     double bound_m; /* an increment beyond this means nothing holds the snow */
+    long calls;     /* residuals evaluated, to ask the caller's hook every AV_POLL_EVERY */
 } qs_ctx;
 
 static int qs_residual(void *ctx, const double *x, double *r) {
     qs_ctx *q = ctx;
+    if (q->calls++ % AV_POLL_EVERY == 0 && av_progress_poll(q->m, 0.0) != AV_OK) return AV_ECANCEL;
     for (int i = 0; i < q->m->n_dof; i++)
         if (!(fabs(x[i]) <= q->bound_m)) return AV_EUNSTABLE;
     return av_dof_residual(q->m, x, r, q->w->cell_f);
@@ -93,7 +96,7 @@ static void warm_start(av_model *m, av_work *w, double ratio) {
 
 static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, size_t msg_len) {
     const av_scene *s = m->scene;
-    qs_ctx q = {m, w, 10.0 * (s->length_m + s->width_m)};
+    qs_ctx q = {m, w, 10.0 * (s->length_m + s->width_m), 0};
     av_relax_problem p = {m->n_dof, &q, qs_residual, qs_stiffness, NULL};
     double tol = s->tolerance;
     for (int attempt = 0; attempt < 4; attempt++) {

@@ -180,8 +180,10 @@ static void fill_poles(av_result *r, const av_model *m) {
 }
 
 /* inertia: mass times acceleration along k1 summed over the scene (dynamic integrator),
- * part of what balances the driving weight; 0 for an equilibrium. */
-static void fill_results(av_result *r, const av_model *m, double dt_last, double inertia) {
+ * part of what balances the driving weight; 0 for an equilibrium. stepped: the integrator
+ * ran (not a scene found unstable before its first step). */
+static void fill_results(av_result *r, const av_model *m, double dt_last, double inertia,
+                         int stepped) {
     const av_scene *s = m->scene;
     for (int j = 0; j < m->n2; j++)
         r->snow.x2_m[j] = (j + 0.5) * m->w_e;
@@ -203,9 +205,11 @@ static void fill_results(av_result *r, const av_model *m, double dt_last, double
     r->balance.held_n = h.poles + h.fixed + h.friction + h.walls + inertia;
     r->balance.relative_error =
         h.driving != 0.0 ? fabs(h.driving - r->balance.held_n) / fabs(h.driving) : 0.0;
+    /* only the effects that ran: poles block their cells as the scene is built, every other
+     * effect acts within the steps */
     r->n_effects = 0;
     for (int i = 0; i < AV_FX_COUNT; i++) {
-        if (!m->on[i]) continue;
+        if (!m->on[i] || (!stepped && i != AV_FX_POLES)) continue;
         r->effects[r->n_effects].name = effect_names[i];
         r->effects[r->n_effects++].time_s = m->fx_time[i];
     }
@@ -225,20 +229,41 @@ static void unstable_reason(const av_model *m, const char *detail, char *out, si
         snprintf(out, n, "no equilibrium (%s)", detail);
 }
 
+int av_progress_poll(const av_model *m, double within) {
+    const av_progress *p = &m->progress;
+    if (!p->hooks || !p->hooks->progress) return AV_OK;
+    double eta = p->eta_s >= 0.0 ? fmax(p->eta_s - (av_now() - p->eta_at_s), 0.0) : -1.0;
+    return p->hooks->progress(p->hooks->ctx, p->done + within * p->share, eta) ? AV_ECANCEL : AV_OK;
+}
+
+/* Progress after a step ending at t of the duration, wall time now. The seconds left are
+ * scaled from the steps after the first: the first also holds the instantaneous (elastic)
+ * response, often most of the run's work, and says nothing of a creep step's cost. Until a
+ * second step is done there is no estimate (negative), unless the run is over. */
+static void step_done(av_model *m, double t, double now, double t1, double now1, int last) {
+    av_progress *p = &m->progress;
+    double left = m->scene->duration_s - t;
+    p->done = t / m->scene->duration_s;
+    p->eta_s = last ? 0.0 : t > t1 ? (now - now1) * left / (t - t1) : -1.0;
+    p->eta_at_s = now;
+}
+
 static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *r,
                      double *dt_last) {
     const av_scene *s = m->scene;
     av_dynamic dyn = {0};
     int dynamic = s->integrator == AV_INTEGRATOR_DYNAMIC;
     char msg[AV_MESSAGE_LEN] = "";
+    m->progress = (av_progress){hooks, 0.0, 0.0, -1.0, 0.0};
     int rc = dynamic ? av_dynamic_init(m, w, &dyn) : AV_OK;
     if (dynamic) r->numerics.mass_scaling = dyn.mass_scaling;
-    double t = 0.0, next_out = s->output_every_s, t0 = av_now();
+    double t = 0.0, next_out = s->output_every_s, t1 = 0.0, now1 = 0.0;
     long steps = (long)ceil(s->duration_s / s->time_step_s - 1e-9);
     record_history(r, m, 0.0);
     for (long k = 0; k < steps && rc == AV_OK; k++) {
         double dt = fmin(s->time_step_s, s->duration_s - t);
         av_step_stats st = {0};
+        m->progress.share = dt / s->duration_s;
         rc = dynamic ? av_dynamic_advance(m, w, &dyn, dt, &st, msg, sizeof msg)
                      : av_quasistatic_step(m, w, dt, &st, msg, sizeof msg);
         r->numerics.iterations += st.iterations + st.newton;
@@ -252,11 +277,13 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
             while (next_out <= t + 1e-9 * s->duration_s)
                 next_out += s->output_every_s;
         }
-        if (hooks && hooks->progress) {
-            double f = t / s->duration_s, spent = av_now() - t0;
-            if (hooks->progress(hooks->ctx, f, f > 0.0 ? spent * (1.0 - f) / f : 0.0))
-                rc = AV_ECANCEL;
+        double now = av_now();
+        if (k == 0) {
+            t1 = t;
+            now1 = now;
         }
+        step_done(m, t, now, t1, now1, k + 1 == steps);
+        rc = av_progress_poll(m, 0.0);
     }
     if (dynamic) {
         r->numerics.time_step_s = dyn.dt;
@@ -306,7 +333,8 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
     rc = alloc_result(r, &m, (int)n_history);
     if (rc != AV_OK) goto cleanup;
     int held = s->n_poles > 0 || s->net.present || s->sides == AV_SIDES_BLOCKED;
-    if (!held && m.mu_ground < tan(m.slope_rad)) {
+    int glide = !held && m.mu_ground < tan(m.slope_rad);
+    if (glide) {
         char why[AV_MESSAGE_LEN];
         snprintf(why, sizeof why,
                  "glide: the slope (%g deg) is steeper than the ground friction angle (%g deg) "
@@ -326,7 +354,7 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
      * step's out-of-balance forces); a quasi-static one is an equilibrium */
     double inertia =
         s->integrator == AV_INTEGRATOR_DYNAMIC && r->numerics.steps > 0 ? inertia_k1(&m, w.r) : 0.0;
-    fill_results(r, &m, dt_last, inertia);
+    fill_results(r, &m, dt_last, inertia, !glide);
     if (r->status == AV_STATUS_UNSTABLE && !held) {
         /* nothing holds the snow but friction: held is the friction it can give */
         double cap = 0.0;

@@ -1,8 +1,9 @@
 /*
  * test_scene.c — the coupled scene solver against closed forms and balances
  * (DESIGN.md sections 3-8): creep of an unobstructed column against the analytic viscous
- * profile, glide, global balance, symmetry, the effects a scene runs, and the
- * quasi-static and dynamic integrators reaching the same static state.
+ * profile, glide, global balance, symmetry, the effects a scene runs, the quasi-static
+ * and dynamic integrators reaching the same static state, and the progress hook called
+ * within steps.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -49,8 +50,9 @@ static void set_string(cJSON *obj, const char *key, const char *v) {
     cJSON_AddStringToObject(obj, key, v);
 }
 
-/* Parse and solve a design; the scene and result are the caller's to release. */
-static void solve(const cJSON *design, av_scene *s, av_result *r) {
+/* Parse and solve a design with hooks (may be NULL); the scene and result are the caller's
+ * to release. Returns av_solve()'s code. */
+static int solve_hooked(const cJSON *design, const av_hooks *hooks, av_scene *s, av_result *r) {
     av_errors e;
     av_errors_init(&e);
     int rc = av_design_from_json(design, s, &e);
@@ -58,7 +60,11 @@ static void solve(const cJSON *design, av_scene *s, av_result *r) {
         fprintf(stderr, "design: %s %s\n", av_errors_first_path(&e), av_errors_first_message(&e));
     av_errors_free(&e);
     assert_int_equal(rc, AV_OK);
-    assert_int_equal(av_solve(s, NULL, r), AV_OK);
+    return av_solve(s, hooks, r);
+}
+
+static void solve(const cJSON *design, av_scene *s, av_result *r) {
+    assert_int_equal(solve_hooked(design, NULL, s, r), AV_OK);
 }
 
 static void assert_finite_result(const av_result *r) {
@@ -138,6 +144,17 @@ static void test_column_creep_two_layers(void **state) {
     assert_true(e2 < e1);
 }
 
+/* The time an effect took, or -1 when the result does not list it. */
+static double effect_time(const av_result *r, const char *name) {
+    for (int i = 0; i < r->n_effects; i++)
+        if (strcmp(r->effects[i].name, name) == 0) return r->effects[i].time_s;
+    return -1.0;
+}
+
+static int has_effect(const av_result *r, const char *name) {
+    return effect_time(r, name) >= 0.0;
+}
+
 static void test_glide_unstable(void **state) {
     (void)state;
     cJSON *d = load("cases/reference/glide_unstable.json");
@@ -148,15 +165,12 @@ static void test_glide_unstable(void **state) {
     assert_true(r.n_messages >= 1);
     assert_non_null(strstr(r.messages[0], "glide"));
     assert_finite_result(&r);
+    /* found unstable before the first step: no effect ran, none is listed */
+    assert_int_equal(r.numerics.steps, 0);
+    assert_int_equal(r.n_effects, 0);
     av_result_release(&r);
     av_scene_release(&s);
     cJSON_Delete(d);
-}
-
-static int has_effect(const av_result *r, const char *name) {
-    for (int i = 0; i < r->n_effects; i++)
-        if (strcmp(r->effects[i].name, name) == 0) return 1;
-    return 0;
 }
 
 static void test_no_structure_one_column(void **state) {
@@ -195,6 +209,8 @@ static void test_reference_balance(void **state) {
         assert_true(r.balance.relative_error < 1e-6);
         assert_int_equal(has_effect(&r, "net"), s.net.present);
         assert_int_equal(has_effect(&r, "poles"), s.n_poles > 0);
+        /* blocking the cells of a pole takes time too */
+        if (s.n_poles > 0) assert_true(effect_time(&r, "poles") > 0.0);
         av_result_release(&r);
         av_scene_release(&s);
         cJSON_Delete(d);
@@ -386,6 +402,63 @@ static void test_section_edge_distance(void **state) {
     cJSON_Delete(d);
 }
 
+/* What a progress hook was told. stop_at: the call that asks the solver to stop (0: none). */
+typedef struct hook_log {
+    long calls, stop_at;
+    double step; /* fraction of the duration one step adds */
+    double first_fraction, first_eta, last_fraction, last_eta;
+    int early_estimate; /* an estimate came before the second step was done */
+} hook_log;
+
+static int log_progress(void *ctx, double fraction, double eta_s) {
+    hook_log *h = ctx;
+    if (h->calls++ == 0) {
+        h->first_fraction = fraction;
+        h->first_eta = eta_s;
+    }
+    if (fraction < 2.0 * h->step * (1.0 - 1e-9) && eta_s >= 0.0) h->early_estimate = 1;
+    h->last_fraction = fraction;
+    h->last_eta = eta_s;
+    return h->stop_at > 0 && h->calls >= h->stop_at;
+}
+
+/* The hook is called within the first step too (before any step is done, at fraction 0),
+ * with no estimate until two steps are done; stopping there cancels the run at once. */
+static void test_progress_hook(void **state) {
+    (void)state;
+    cJSON *d = load("cases/reference/two_span.json");
+    av_scene s;
+    av_result r;
+    hook_log h = {0};
+    av_hooks hooks = {log_progress, &h};
+    h.step = 1.0 / 4.0; /* 14400 s in draft steps of 3600 s */
+    assert_int_equal(solve_hooked(d, &hooks, &s, &r), AV_OK);
+    assert_int_equal(r.numerics.steps, 4);
+    assert_true(h.calls > r.numerics.steps);
+    assert_true(h.first_fraction == 0.0 && h.first_eta < 0.0);
+    assert_false(h.early_estimate);
+    assert_true(h.last_fraction == 1.0 && h.last_eta == 0.0);
+    av_result_release(&r);
+    av_scene_release(&s);
+
+    for (int dynamic = 0; dynamic < 2; dynamic++) {
+        cJSON *sim = section(d, "simulation");
+        if (dynamic) {
+            set_string(sim, "integrator", "dynamic");
+            set_number(sim, "duration_s", 1.0);
+            set_number(sim, "time_step_s", 0.5);
+            set_number(sim, "output_every_s", 0.5);
+        }
+        h = (hook_log){.stop_at = 1};
+        assert_int_equal(solve_hooked(d, &hooks, &s, &r), AV_ECANCEL);
+        assert_int_equal(h.calls, 1);
+        assert_int_equal(r.numerics.steps, 0);
+        av_result_release(&r);
+        av_scene_release(&s);
+    }
+    cJSON_Delete(d);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_column_creep_one_layer),
@@ -397,6 +470,7 @@ int main(void) {
         cmocka_unit_test(test_dynamic_matches_quasistatic),
         cmocka_unit_test(test_paper_stencil_checkerboard),
         cmocka_unit_test(test_section_edge_distance),
+        cmocka_unit_test(test_progress_hook),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
 }
