@@ -5,7 +5,7 @@ import * as api from './api.js';
 import { createForm } from './form.js';
 import { drawFront } from './frontview.js';
 import { drawHeat, FIELDS } from './heatmap.js';
-import { drawNet, resetView } from './net3d.js';
+import { drawNet, resetView, setDeflectionScale } from './net3d.js';
 import { drawHistory, resizePlots } from './plots.js';
 import * as tables from './tables.js';
 import { el } from './util.js';
@@ -296,7 +296,7 @@ function render(r, id, preset) {
   $('net-views').hidden = !hasNet;
   $('no-net').hidden = !!hasNet;
   if (hasNet) {
-    section($('net3d-bar'), () => drawNet($('net3d'), $('net3d-bar'), r.net));
+    section($('net3d-bar'), () => drawNet($('net3d'), $('net3d-bar'), r.net, Number($('defl-scale').value)));
     section($('front-bar'), () => drawFront($('front'), $('front-bar'), r.net));
   }
   section($('heat-bar'), drawHeatSelected);
@@ -310,6 +310,7 @@ function render(r, id, preset) {
 $('heat-field').replaceChildren(...FIELDS.map(([k, label, unit]) => el('option', { value: k, text: `${label} [${unit}]` })));
 $('heat-field').addEventListener('change', () => section($('heat-bar'), drawHeatSelected));
 $('reset-view').addEventListener('click', resetView);
+$('defl-scale').addEventListener('change', () => section($('net3d-bar'), () => setDeflectionScale(Number($('defl-scale').value))));
 
 let resizeTimer = null;
 window.addEventListener('resize', () => {

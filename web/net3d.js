@@ -1,5 +1,8 @@
 // net3d.js — the deformed net in 3-D with three.js: wires coloured by tension, the initial
 // shape faint behind it, fixed points marked, orbit (drag or arrow keys) and zoom (wheel).
+// Deflections of millimetres would leave the deformed net on top of the initial one, so
+// they may be drawn magnified (initial + scale × (nodes_m − initial_nodes_m)); colours
+// and the colour bar stay those of the true result.
 // Axes: three's x = x2 (across), y = x3 (normal to the slope), z = x1 (down the slope),
 // so the default camera stands below the net looking up the slope.
 
@@ -13,12 +16,22 @@ function toVec(p) {
   return [p[1], p[2], p[0]];
 }
 
-function lines(nodes, wires, colours, opacity) {
-  const pos = new Float32Array(wires.length * 6);
+/** Node positions as drawn: the initial shape plus the deflection times scale. */
+function shown(net, scale) {
+  const initial = net.initial_nodes_m || net.nodes_m;
+  return net.nodes_m.map((p, j) => p.map((x, k) => initial[j][k] + scale * (x - initial[j][k])));
+}
+
+function wireEnds(pos, nodes, wires) {
   wires.forEach(([a, b], k) => {
     pos.set(toVec(nodes[a]), 6 * k);
     pos.set(toVec(nodes[b]), 6 * k + 3);
   });
+}
+
+function lines(nodes, wires, colours, opacity) {
+  const pos = new Float32Array(wires.length * 6);
+  wireEnds(pos, nodes, wires);
   const geo = new THREE.BufferGeometry();
   geo.setAttribute('position', new THREE.BufferAttribute(pos, 3));
   let mat;
@@ -44,8 +57,11 @@ function dispose() {
   view = null;
 }
 
-/** Draw result.net into the canvas; the colour bar goes into bar (tension in kN). */
-export function drawNet(canvas, bar, net) {
+/**
+ * Draw result.net into the canvas, deflections magnified by scale (1 = true scale); the
+ * colour bar goes into bar (tension in kN).
+ */
+export function drawNet(canvas, bar, net, scale = 1) {
   dispose();
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
   renderer.setPixelRatio(window.devicePixelRatio || 1);
@@ -61,16 +77,18 @@ export function drawNet(canvas, bar, net) {
     cols.set(c, 6 * k + 3);
   });
   const initial = net.initial_nodes_m || net.nodes_m;
+  const nodes = shown(net, scale);
   scene.add(lines(initial, net.wires, null, 0.35));
-  scene.add(lines(net.nodes_m, net.wires, cols));
+  const deformed = lines(nodes, net.wires, cols);
+  scene.add(deformed);
 
   const box = new THREE.Box3();
-  for (const p of net.nodes_m.concat(initial)) box.expandByPoint(new THREE.Vector3(...toVec(p)));
+  for (const p of nodes.concat(initial)) box.expandByPoint(new THREE.Vector3(...toVec(p)));
   const size = box.getSize(new THREE.Vector3());
   const centre = box.getCenter(new THREE.Vector3());
   const span = Math.max(size.x, size.y, size.z, 1e-3);
 
-  // Fixed points: small red spheres, sized to the net.
+  // Fixed points (they do not move whatever the scale): small red spheres, sized to the net.
   const sphere = new THREE.SphereGeometry(span * 0.012, 12, 8);
   const red = new THREE.MeshBasicMaterial({ color: 0xd62728 });
   for (const i of net.fixed || []) {
@@ -113,9 +131,20 @@ export function drawNet(canvas, bar, net) {
   canvas.addEventListener('keydown', onKey);
   const ro = new ResizeObserver(resize);
   ro.observe(canvas.parentElement);
-  view = { renderer, scene, camera, controls, ro, canvas, onKey };
+  view = { renderer, scene, camera, controls, ro, canvas, onKey, net, deformed, render };
   resize();
   colourBar(bar, tlo / 1000, thi / 1000, 'kN', 'Wire tension', same);
+}
+
+/** Redraw the deformed net with deflections magnified by scale, the camera where it is. */
+export function setDeflectionScale(scale) {
+  if (!view) return;
+  const nodes = shown(view.net, scale);
+  const pos = view.deformed.geometry.getAttribute('position');
+  wireEnds(pos.array, nodes, view.net.wires);
+  pos.needsUpdate = true;
+  view.deformed.geometry.computeBoundingSphere();
+  view.render();
 }
 
 /** Put the camera back where drawNet left it. */

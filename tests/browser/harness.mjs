@@ -1,6 +1,6 @@
 // harness.mjs — what the browser tests share: the real daemon on a free port with a fresh
 // database, Debian's Chromium through playwright-core, and a page that records every page
-// error and console error.
+// error, console error and request to anywhere but the daemon (the page works offline).
 
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
@@ -10,6 +10,8 @@ import path from 'node:path';
 import { chromium } from 'playwright-core';
 
 export const ARTIFACTS = path.resolve(import.meta.dirname, '../artifacts');
+
+let daemonOrigin = null; // of the daemon started last: the only place a page may reach
 
 function freePort() {
   return new Promise((resolve, reject) => {
@@ -54,6 +56,7 @@ export async function startDaemon() {
     }
     await new Promise((r) => setTimeout(r, 100));
   }
+  daemonOrigin = base;
   return {
     base,
     async stop() {
@@ -78,12 +81,20 @@ export function launchBrowser() {
 }
 
 /**
- * A new page whose page errors and console errors land in page.problems. allow(msg) may
- * excuse console errors a test provokes on purpose (the 422 of an invalid design).
+ * A new page whose page errors, console errors and requests to anywhere but the daemon
+ * (aborted) land in page.problems. allow(msg) may excuse console errors a test provokes on
+ * purpose (the 422 of an invalid design). Routes a test adds later run before this one.
  */
 export async function newPage(browser, viewport = { width: 1024, height: 768 }, allow = () => false) {
+  if (!daemonOrigin) throw new Error('start the daemon before opening a page');
   const page = await browser.newPage({ viewport });
   page.problems = [];
+  await page.route(() => true, (r) => {
+    const url = r.request().url();
+    if (new URL(url).origin === daemonOrigin) return r.fallback();
+    page.problems.push(`request not to the daemon: ${url}`);
+    return r.abort('blockedbyclient');
+  });
   page.on('pageerror', (e) => page.problems.push(`pageerror: ${e.message}`));
   page.on('console', (m) => {
     if (m.type() !== 'error') return;

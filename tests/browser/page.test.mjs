@@ -95,6 +95,19 @@ test('an example is submitted, solved and drawn; the tables equal the API result
   await page.click('#reset-view');
   assert.equal(await page.$eval('#net3d', (c) => c.toDataURL()), before3d, 'reset view restores the first view');
 
+  // The deflection scale, from the keyboard: the net is drawn magnified, the tension colours
+  // and their bar stay, and true scale gives the first picture back.
+  const bar3d = await page.textContent('#net3d-bar');
+  await page.focus('#defl-scale');
+  await page.keyboard.press('ArrowDown');
+  await page.keyboard.press('ArrowDown');
+  assert.equal(await page.inputValue('#defl-scale'), '100');
+  assert.notEqual(await page.$eval('#net3d', (c) => c.toDataURL()), before3d, 'x100 moved the drawn net');
+  assert.equal(await page.textContent('#net3d-bar'), bar3d);
+  await page.keyboard.press('Home');
+  assert.equal(await page.inputValue('#defl-scale'), '1');
+  assert.equal(await page.$eval('#net3d', (c) => c.toDataURL()), before3d, 'x1 is the true-scale picture');
+
   // The reaction table is the API's fixed_points, row by row, exact values and kN text.
   const rows = await page.$$eval('#reactions tbody tr:not(.empty)', (trs) => trs.map((tr) => [...tr.cells].map((td) => ({ text: td.textContent, value: td.dataset.value }))));
   assert.equal(rows.length, result.fixed_points.length);
@@ -117,9 +130,12 @@ test('an example is submitted, solved and drawn; the tables equal the API result
     for (const w of wires) assert.equal(w.over, w.u > 1, 'rows over capacity are marked');
   }
 
-  // Histories, classic comparison and numerics are there.
-  assert.equal(await page.locator('#plot-force .uplot').count(), 1);
-  assert.equal(await page.locator('#plot-defl .uplot').count(), 1);
+  // Histories (drawn, not only laid out), classic comparison and numerics are there.
+  for (const box of ['#plot-force', '#plot-defl']) {
+    assert.equal(await page.locator(`${box} .uplot`).count(), 1);
+    const plot = await canvasInk(page, `${box} canvas`);
+    assert.ok(plot.ink > 1000 && plot.colours >= 2, `${box} drew ${JSON.stringify(plot)}`);
+  }
   assert.match(await page.textContent('#classic'), /S′N/);
   assert.match(await page.textContent('#numerics'), /draft/);
 
@@ -138,6 +154,9 @@ test('an example is submitted, solved and drawn; the tables equal the API result
   await page.setViewportSize({ width: 390, height: 844 });
   await page.waitForTimeout(300);
   await page.screenshot({ path: path.join(ARTIFACTS, 'page-phone.png'), fullPage: true });
+  // Nothing wider than a phone: no sideways scrolling of the page.
+  const widths = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, client: document.documentElement.clientWidth }));
+  assert.ok(widths.scroll <= widths.client, `the page is ${widths.scroll} px wide in a ${widths.client} px window`);
   assert.deepEqual(page.problems, []);
   await page.close();
 });
@@ -213,7 +232,9 @@ test('a running job shows its progress and can be cancelled', async () => {
   await page.waitForSelector('#validity.ok', { timeout: 10000 });
   await page.click('#submit');
   await page.waitForSelector('#run:not([hidden])', { timeout: 5000 });
-  await page.waitForFunction(() => / left$/.test(document.getElementById('eta').textContent), null, { timeout: 20000 });
+  // Running: some progress, or an estimate of the time left (from the design's cost
+  // before the solver has its own); the wait is a safety limit, not a measurement.
+  await page.waitForFunction(() => Number(document.getElementById('progress').value) > 0 || / left$/.test(document.getElementById('eta').textContent), null, { timeout: 120000 });
   assert.equal(await page.isEnabled('#cancel'), true);
   assert.equal(await page.isEnabled('#submit'), false);
   await page.click('#cancel');
