@@ -16,6 +16,7 @@
 
 #define AV_MAX_ROUNDS 200
 #define AV_BALANCE_TOL 1e-7
+#define AV_BALANCE_LIMIT 1e-6
 #define AV_POLL_EVERY 64 /* relaxation iterations are one residual each: cheap */
 
 int av_work_init(av_work *w, const av_model *m) {
@@ -124,8 +125,17 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
         if (rc != AV_OK) return rc;
         st->max_residual = max_abs(w->r, m->n_dof) / m->force_scale;
         /* the global balance must hold as well as the local one: tighten until it does */
-        if (imbalance(m, w->r) <= AV_BALANCE_TOL) return AV_OK;
+        double off = imbalance(m, w->r);
+        if (off <= AV_BALANCE_TOL) return AV_OK;
         tol *= 0.1;
+        /* the results promise a balance within AV_BALANCE_LIMIT: no run ends above it unsaid */
+        if (attempt == 3 && off > AV_BALANCE_LIMIT) {
+            snprintf(msg, msg_len,
+                     "global balance not reached: the out-of-balance forces sum to %.3g of the "
+                     "driving weight after four tightenings of the tolerance (limit %.0e)",
+                     off, AV_BALANCE_LIMIT);
+            return AV_ENOCONV;
+        }
     }
     return AV_OK;
 }
