@@ -182,6 +182,15 @@ typedef struct av_hooks {
  */
 int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r);
 
+/**
+ * The explicit steps the dynamic integrator would take over a validated scene: *step_s
+ * gets its stable step (the bound of src/core/dynamic.c on the model at rest, mass
+ * scaling included), *steps their number over the duration. Builds the model, does not
+ * solve. Returns AV_OK, AV_ENOMEM, or AV_EINPUT when the scene cannot be built (*step_s
+ * and *steps are then 0).
+ */
+int av_dynamic_plan(const av_scene *s, double *step_s, double *steps);
+
 #ifdef __cplusplus
 }
 #endif

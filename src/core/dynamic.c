@@ -8,6 +8,13 @@
  * the frequency of the motion that is going on (Underwood's adaptive estimate, the
  * Rayleigh quotient of the last increment: omega^2 = -dr.dx / dx.M.dx) and is critical
  * there, so the slow sag of a net and the fast shear of the snow both die out quickly.
+ *
+ * The stable step is set by the stiffest cell or node, whatever simulation.time_step_s
+ * says: on 0.1 m cells of ordinary snow it is some 3e-5 s (the shear wave crosses a cell
+ * that fast), so an hour of snow is 1e8 steps. A run is held to AV_DYNAMIC_MAX_STEPS
+ * explicit steps; one that needs more stops at its first step with status failed and a
+ * message naming the cap, rather than run for days. av_dynamic_plan() counts the steps
+ * of a scene without solving it (the design's cost estimate, io/design.c).
  */
 #include <math.h>
 #include <stdio.h>
@@ -18,6 +25,26 @@
 
 #define AV_DYN_SAFETY 0.8
 #define AV_DYN_REFRESH 50
+
+/* Explicit steps of one run. At the measured 1-2.5e-7 s of one core per cell or node and
+ * step, 1e7 steps of a scene of a thousand cells and nodes are about half an hour: the
+ * integrator is meant for seconds of motion, not hours of creep. */
+#define AV_DYNAMIC_MAX_STEPS 10000000L
+
+/* Steps a span of span_s is cut into (av_dynamic_advance): whole steps of at most dt. */
+static double span_steps(double span_s, double dt) {
+    double n = ceil(span_s / dt - 1e-9);
+    return n < 1.0 ? 1.0 : n;
+}
+
+/* Steps over the scene's duration, handed over in spans of time_step_s (solve.c), the
+ * last one cut to what is left of the duration. */
+static double scene_steps(const av_scene *s, double dt) {
+    double spans = ceil(s->duration_s / s->time_step_s - 1e-9);
+    if (spans < 1.0) spans = 1.0;
+    double last = s->duration_s - (spans - 1.0) * s->time_step_s;
+    return (spans - 1.0) * span_steps(s->time_step_s, dt) + span_steps(last, dt);
+}
 
 /* Mass of every unknown: the entities that share it, scaled. */
 static void dof_masses(const av_model *m, const av_dynamic *dyn, double *mass) {
@@ -97,6 +124,46 @@ void av_dynamic_release(av_dynamic *dyn) {
     memset(dyn, 0, sizeof *dyn);
 }
 
+int av_dynamic_plan(const av_scene *s, double *step_s, double *steps) {
+    *step_s = 0.0;
+    *steps = 0.0;
+    /* The bound sees the elastic stiffness at rest and the masses only, so it is found on
+     * a twin that is cheap to build. Its bonds are linear and never fail: the same elastic
+     * stiffness as the scene's (for exponents above 1; below 1 an unstressed bond has
+     * none, so the twin's step is the shorter), without the per-direction stresses
+     * non-linear bonds would allocate for every face. Its quadrature is at most 4 x 4: the
+     * intact stiffness depends on the directions only through A_ijkl (24), which
+     * quadrature.c integrates exactly from 3 x 4 directions on, so a finer one changes
+     * nothing but the cost of setting up every face. */
+    av_layer *layers = malloc((size_t)s->n_layers * sizeof *layers);
+    if (!layers) return AV_ENOMEM;
+    for (int l = 0; l < s->n_layers; l++) {
+        layers[l] = s->layers[l];
+        layers[l].ice.exponent = 1.0;
+        layers[l].ice.failure_stress_pa = INFINITY;
+    }
+    av_scene twin = *s;
+    twin.layers = layers;
+    twin.n_theta = s->n_theta < 4 ? s->n_theta : 4;
+    twin.n_mu = s->n_mu < 4 ? s->n_mu : 4;
+    av_model m;
+    av_work w = {0};
+    av_dynamic dyn = {0};
+    char msg[AV_MESSAGE_LEN];
+    int rc = av_model_build(&m, &twin, msg, sizeof msg);
+    if (rc == AV_OK) rc = av_work_init(&w, &m);
+    if (rc == AV_OK) rc = av_dynamic_init(&m, &w, &dyn);
+    if (rc == AV_OK) {
+        *step_s = dyn.dt;
+        *steps = scene_steps(s, dyn.dt);
+    }
+    av_dynamic_release(&dyn);
+    av_work_release(&w);
+    if (m.scene) av_model_release(&m);
+    free(layers);
+    return rc;
+}
+
 /* Damping critical at the frequency of the current motion (Rayleigh quotient of the
  * step's increment), bounded by the highest frequency of the mesh. */
 static void adapt_damping(const av_model *m, av_work *w, av_dynamic *dyn) {
@@ -122,8 +189,20 @@ static void contact_forces(const av_model *m, av_work *w, const av_dynamic *dyn)
 int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, av_step_stats *st,
                        char *msg, size_t msg_len) {
     memset(st, 0, sizeof *st);
-    long n = (long)ceil(span_s / dyn->dt - 1e-9);
-    if (n < 1) n = 1;
+    double span_n = span_steps(span_s, dyn->dt);
+    /* the whole run is judged at its first span, so one that cannot finish stops at once;
+     * later spans are judged too, for callers whose spans are not the scene's */
+    double needed = dyn->steps == 0 ? fmax(scene_steps(m->scene, dyn->dt), span_n)
+                                    : (double)dyn->steps + span_n;
+    if (needed > (double)AV_DYNAMIC_MAX_STEPS) {
+        snprintf(msg, msg_len,
+                 "the dynamic integrator needs %.3g explicit steps of %.3g s (its stable "
+                 "step), more than its cap of %ld (AV_DYNAMIC_MAX_STEPS): shorten "
+                 "duration_s, use larger cells or raise mass_scaling",
+                 needed, dyn->dt, AV_DYNAMIC_MAX_STEPS);
+        return AV_ENOCONV;
+    }
+    long n = (long)span_n;
     double h = span_s / n;
     double bound = 10.0 * (m->scene->length_m + m->scene->width_m);
     /* forces of the current state: the committed stresses (a vanishing step) */
