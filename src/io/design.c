@@ -653,13 +653,45 @@ cleanup:
     return AV_OK;
 }
 
+/* Bonds that keep a state per direction: non-linear ones (a stress each) and any that can
+ * fail (checked one by one against sigma_f once near it; whether they get there is not
+ * known before solving, so any finite failure stress counts). 0: linear, never failing. */
+enum { BONDS_PLAIN = 0, BONDS_FAILING, BONDS_NONLINEAR };
+static int bond_kind(const av_layer *l) {
+    if (l->ice.exponent != 1.0) return BONDS_NONLINEAR;
+    return isinf(l->ice.failure_stress_pa) ? BONDS_PLAIN : BONDS_FAILING;
+}
+
 double av_design_cost_s(const av_scene *s) {
-    int n2 = av_scene_columns(s);
-    double rows = 0;
-    for (int i = 0; i < s->n_layers; i++)
-        rows += av_layer_rows(s->layers[i].thickness_m, s->cell_m, av_rve_radius_m(&s->layers[i]));
-    double size = rows * n2 + av_design_net_nodes(s);
+    int n2 = av_scene_columns(s), periodic = s->sides == AV_SIDES_PERIODIC && n2 > 1;
+    int blocked = s->sides == AV_SIDES_BLOCKED, failing = 0;
+    /* faces of a row as grid.c lays them out: below each cell (ground or up), between
+     * neighbouring columns (and across periodic sides), to blocked walls */
+    double row_faces = n2 + (n2 - 1) + periodic + 2 * blocked;
+    double rows = 0, dir_faces[3] = {0, 0, 0};
+    for (int i = 0; i < s->n_layers; i++) {
+        const av_layer *l = &s->layers[i];
+        int n = av_layer_rows(l->thickness_m, s->cell_m, av_rve_radius_m(l));
+        rows += n;
+        dir_faces[bond_kind(l)] += n * row_faces;
+        failing |= !isinf(l->ice.failure_stress_pa);
+    }
+    double nodes = av_design_net_nodes(s), size = rows * n2 + nodes;
+    double dir_work = dir_faces[BONDS_FAILING] * s->n_theta * s->n_mu;
+    double nl_work = dir_faces[BONDS_NONLINEAR] * s->n_theta * s->n_mu;
+    double setup = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(size, AV_COST_P_SIZE);
+    if (s->integrator == AV_INTEGRATOR_DYNAMIC) {
+        double step_s, explicit_steps;
+        /* a scene that cannot be built stops there: set-up only */
+        if (av_dynamic_plan(s, &step_s, &explicit_steps) != AV_OK) return setup;
+        return setup + explicit_steps *
+                           (AV_COST_EXPLICIT_S * size + AV_COST_EXPLICIT_DIR_FAIL_S * dir_work +
+                            AV_COST_EXPLICIT_DIR_NL_S * nl_work);
+    }
     double steps = fmax(ceil(s->duration_s / s->time_step_s * (1 - 1e-12)), 1.0);
-    double per_step = AV_COST_STEP_S * size * (1.0 + (s->net.present ? AV_COST_NET : 0.0));
-    return AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(size, AV_COST_P_SIZE) + per_step * steps;
+    double net = s->net.present ? 1.0 : 0.0;
+    double per_step = AV_COST_STEP_S * size * (1.0 + AV_COST_NET * net + AV_COST_FAIL * failing) +
+                      AV_COST_NODE_S * nodes + AV_COST_DIR_FAIL_S * dir_work +
+                      AV_COST_DIR_NL_S * (1.0 + AV_COST_NET_NL * net) * nl_work;
+    return setup + per_step * steps;
 }

@@ -3,7 +3,8 @@
  * malformed design of tests/data/design is refused with the recorded JSON Pointer,
  * presets resolve and yield to overrides, poles are sorted, every error is reported,
  * condition (47) names the layer, the size of its cells and r_e (36), and the row and
- * column rule and the cost model match hand counts.
+ * column rule and the cost model (quadrature and the dynamic integrator's explicit steps
+ * included) match hand counts.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -317,32 +318,88 @@ static void test_expected_error(void **state) {
     }
 }
 
-/* Cost = F + S N^a + K N steps (1 + M with a net), N = cells + net nodes, counted by hand. */
+/* Quasi-static cost = F + S N^a + steps (K N (1 + M with a net + B if bonds can fail)
+ * + nodes P + D Q), N = cells + net nodes, D = faces x directions, counted by hand. The
+ * reference scenes' bonds have a finite failure stress. */
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
-    /* one column (periodic, no structure) of 10 rows (1 m / 0.1), 10 steps (36000 / 3600) */
+    /* one column (periodic, no structure) of 10 rows (1 m / 0.1), 10 faces (one below each
+     * cell), 10 steps (36000 / 3600), quadrature [8, 6] */
     load_valid("cases/reference/column_one_layer.json", &s);
-    double expect =
-        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(10, AV_COST_P_SIZE) + AV_COST_STEP_S * 10 * 10;
+    double expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(10, AV_COST_P_SIZE) +
+                    10 * (AV_COST_STEP_S * 10 * (1 + AV_COST_FAIL) + AV_COST_DIR_FAIL_S * 10 * 48);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     av_scene_release(&s);
     /* 60 x 8 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
-     * edge, 15 nodes each, 75 in all */
+     * edge, 15 nodes each, 75 in all; per row 60 faces below and 59 between columns */
     load_valid("cases/reference/two_span.json", &s);
     expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(480 + 75, AV_COST_P_SIZE) +
-             AV_COST_STEP_S * 555 * 4 * (1 + AV_COST_NET);
+             4 * (AV_COST_STEP_S * 555 * (1 + AV_COST_NET + AV_COST_FAIL) + AV_COST_NODE_S * 75 +
+                  AV_COST_DIR_FAIL_S * 8 * 119 * 48);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.05;
     assert_true(av_design_cost_s(&s) > coarse);
     av_scene_release(&s);
-    /* periodic sides with poles: 40 x 8 cells, 4 steps, no more than free sides */
+    /* periodic sides with poles: 40 x 8 cells, 4 steps, per row 40 faces below and 40
+     * between columns (one across the sides), no more than free sides otherwise */
     load_valid("cases/reference/poles_only.json", &s);
-    expect =
-        AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(320, AV_COST_P_SIZE) + AV_COST_STEP_S * 320 * 4;
+    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(320, AV_COST_P_SIZE) +
+             4 * (AV_COST_STEP_S * 320 * (1 + AV_COST_FAIL) + AV_COST_DIR_FAIL_S * 8 * 80 * 48);
     assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
+    av_scene_release(&s);
+}
+
+/* Bonds with a state per direction cost in proportion to the directions: failing linear
+ * ones and non-linear ones, each by its hand count (two_span at draft: 952 faces, 4
+ * steps, with a net); linear bonds that never fail cost the same at any quadrature. */
+static void test_cost_quadrature(void **state) {
+    (void)state;
+    av_scene s;
+    load_valid("cases/reference/two_span.json", &s);
+    const double more = 64 * 64 - 8 * 6; /* [64, 64] against the draft's [8, 6] */
+    const double per_dir[3] = {AV_COST_DIR_FAIL_S, AV_COST_DIR_NL_S * (1 + AV_COST_NET_NL), 0};
+    for (int kind = 0; kind < 3; kind++) {
+        s.layers[0].ice.exponent = kind == 1 ? 3.0 : 1.0;
+        s.layers[0].ice.failure_stress_pa = kind == 2 ? INFINITY : 2e3;
+        s.n_theta = 8;
+        s.n_mu = 6;
+        double coarse = av_design_cost_s(&s);
+        s.n_theta = s.n_mu = 64;
+        double fine = av_design_cost_s(&s), expect = 4 * per_dir[kind] * 952 * more;
+        if (kind == 2)
+            assert_true(fine == coarse);
+        else
+            assert_true(fabs(fine - coarse - expect) < 1e-9 * expect);
+    }
+    av_scene_release(&s);
+}
+
+/* The dynamic integrator's explicit steps are of its stable step, some 3e-5 s on
+ * two_span's 0.1 m cells, not of time_step_s: over the scene's 4 hours its estimate is
+ * far above the quasi-static run's, and it is the hand count over av_dynamic_plan()'s
+ * steps (555 cells and nodes, 952 faces of failing bonds, 48 directions). */
+static void test_cost_dynamic(void **state) {
+    (void)state;
+    av_scene s;
+    load_valid("cases/reference/two_span.json", &s);
+    double quasi_static = av_design_cost_s(&s);
+    s.integrator = AV_INTEGRATOR_DYNAMIC;
+    double dynamic = av_design_cost_s(&s), step, steps;
+    assert_int_equal(av_dynamic_plan(&s, &step, &steps), AV_OK);
+    assert_true(step > 0 && step < 1e-4);
+    assert_true(steps >= s.duration_s / step);
+    double expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(555, AV_COST_P_SIZE) +
+                    steps * (AV_COST_EXPLICIT_S * 555 + AV_COST_EXPLICIT_DIR_FAIL_S * 952 * 48);
+    assert_true(fabs(dynamic - expect) < 1e-12 * expect);
+    assert_true(dynamic >= 100 * quasi_static);
+    /* two seconds of it are still 100 times the quasi-static step of two seconds */
+    s.duration_s = s.time_step_s = s.output_every_s = 2.0;
+    dynamic = av_design_cost_s(&s);
+    s.integrator = AV_INTEGRATOR_QUASI_STATIC;
+    assert_true(dynamic >= 100 * av_design_cost_s(&s));
     av_scene_release(&s);
 }
 
@@ -396,6 +453,8 @@ int main(void) {
         cmocka_unit_test(test_condition_47_message),
         cmocka_unit_test(test_rows_and_columns),
         cmocka_unit_test(test_cost_model),
+        cmocka_unit_test(test_cost_quadrature),
+        cmocka_unit_test(test_cost_dynamic),
         cmocka_unit_test(test_preset_cells_respect_condition_47),
         cmocka_unit_test(test_run_refuses_bad_input),
         cmocka_unit_test(test_expected_error),
