@@ -318,6 +318,14 @@ static void build_model(const cJSON *design, av_scene *s, av_model *m) {
     assert_int_equal(av_model_build(m, s, msg, sizeof msg), AV_OK);
 }
 
+/* The model of a case file on cells of cell_m (no solve); scene and model are the caller's. */
+static void build_model_at(const char *path, double cell_m, av_scene *s, av_model *m) {
+    cJSON *d = load(path);
+    set_number(section(d, "simulation"), "cell_m", cell_m);
+    build_model(d, s, m);
+    cJSON_Delete(d);
+}
+
 /* Net shear force on every interior cell of a checkerboard displacement (+s, -s, ...). */
 static double checkerboard_force(const char *stencil, double *sign_ok) {
     cJSON *d = load("cases/reference/poles_only.json");
@@ -373,11 +381,9 @@ static const av_face *face_between(const av_model *m, av_face_kind kind, int a, 
  * centres. */
 static void test_section_edge_distance(void **state) {
     (void)state;
-    cJSON *d = load("cases/reference/two_span.json");
-    set_number(section(d, "simulation"), "cell_m", 0.04);
     av_scene s;
     av_model m;
-    build_model(d, &s, &m);
+    build_model_at("cases/reference/two_span.json", 0.04, &s, &m);
     assert_int_equal(m.n2, 150);
     assert_int_equal(m.n3, 20);
     av_contact_refresh(&m);
@@ -405,7 +411,6 @@ static void test_section_edge_distance(void **state) {
     assert_true(fabs(free_side->area_m2 - 4.0 * 0.04) < 1e-12);
     av_model_release(&m);
     av_scene_release(&s);
-    cJSON_Delete(d);
 }
 
 /* (55): a cell in contact moves with its node, so at the end of every step its front
@@ -414,11 +419,9 @@ static void test_section_edge_distance(void **state) {
  * once dragged such cells upslope again in every later step). */
 static void test_contact_front_on_node(void **state) {
     (void)state;
-    cJSON *d = load("cases/hard/slack_net_sag_1m.json");
-    set_number(section(d, "simulation"), "cell_m", 0.05);
     av_scene s;
     av_model m;
-    build_model(d, &s, &m);
+    build_model_at("cases/hard/slack_net_sag_1m.json", 0.05, &s, &m);
     av_work w;
     assert_int_equal(av_work_init(&w, &m), AV_OK);
     int touching = 0;
@@ -439,7 +442,6 @@ static void test_contact_front_on_node(void **state) {
     av_work_release(&w);
     av_model_release(&m);
     av_scene_release(&s);
-    cJSON_Delete(d);
 }
 
 /* What a progress hook was told. stop_at: the call that asks the solver to stop (0: none). */
