@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Run every reference scene at each accuracy preset and print what it costs.
+"""Run every reference scene and the example at each accuracy preset and print what it costs.
 
 Usage: bench/scenes.py BUILD/avanet [CASE.json ...]
 Prints one row per scene and preset: wall time, steps, iterations per step and the
@@ -27,7 +27,7 @@ def run(binary, design):
 
 def main():
     binary = sys.argv[1]
-    cases = sys.argv[2:] or sorted(glob.glob("cases/reference/*.json"))
+    cases = sys.argv[2:] or sorted(glob.glob("cases/reference/*.json")) + ["cases/example.json"]
     head = ("scene", "preset", "status", "wall_s", "steps", "iter/step", "force_n",
             "max_tension_n", "deflection_m", "min_bond")
     print("| " + " | ".join(head) + " |")
@@ -44,7 +44,7 @@ def main():
             n, s = r["numerics"], r["summary"]
             per_step = n["iterations"] / n["steps"] if n["steps"] else 0
             row = (case.split("/")[-1][:-5], preset, r["status"], f"{wall:.2f}",
-                   str(n["steps"]), f"{per_step:.0f}", f"{s['structure_force_n']:.1f}",
+                   str(n["steps"]), f"{per_step:.1f}", f"{s['structure_force_n']:.1f}",
                    f"{s['max_wire_tension_n']:.1f}", f"{s['max_deflection_m']:.4f}",
                    f"{s['min_bond_fraction']:.3f}")
             print("| " + " | ".join(row) + " |", flush=True)

@@ -1,4 +1,4 @@
-# make bench-scenes: every reference scene at each preset (wall time, steps, iterations
+# make bench-scenes: every reference scene and the example at each preset (wall time, steps, iterations
 # per step, headline figures). Part of `make bench`.
 .PHONY: bench-scenes
 bench-scenes: $(BIN)
