@@ -839,9 +839,14 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
     w("")
     w("`av_design_cost_s()` (src/io/design.c, constants in include/avanet/design.h) is what "
       "the daemon holds against its budget and what `avanet validate` and `/api/v1/validate` "
-      "report as `estimated_cost_s`: floor + c N^a + K N steps (1 + net factor), N = cells + "
-      "net nodes. Its estimate against the measured CPU time of every preset run and of the "
-      "finest cell levels of each scene:")
+      "report as `estimated_cost_s`: floor + c N^a + steps x (work of a step), N = cells + "
+      "net nodes; a quasi-static step costs K N (1 + net factor + failure factor) + a share "
+      "per net node + a share per face and direction where bonds can fail or are non-linear; "
+      "the dynamic integrator counts its explicit steps (design.h says how). Bonds that can "
+      "fail are charged as failing (whether they do is not known before the run), which is "
+      "why poles_only, whose 2e5 Pa bonds never break, comes out 2-5 times dear. Its estimate "
+      "against the measured CPU time of every preset run and of the finest cell levels of "
+      "each scene:")
     w("")
     w("| scene | run | cells | net nodes | steps | measured CPU s | predicted s | ratio |")
     w("|---|---|---|---|---|---|---|---|")
