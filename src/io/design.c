@@ -38,22 +38,21 @@
  * quadrature and tolerance change them by less than 2e-6: their bonds are linear and
  * intact, integrated exactly). Worst error over the reference scenes by cell: 0.2 m 12 %
  * (a 0.15 m pole or anchor section is less than a cell), 0.1 m 1.2 %, 0.05 m 0.8 %,
- * 0.025 m 0.52 %, 0.0125 m 0.26 %. Draft takes the cheapest within 5 %. Standard takes
- * 0.025 m, not the cheaper 0.05 m that is within 1 % there: the reference scenes' nets are
- * not yet loaded, and the loaded net of cases/example.json has at 0.05 m a largest wire
- * tension of 5.9 kN against 2.4 kN at 0.025 and 0.0125 m (its 0.08 m sections are then
- * barely two cells). Fine takes 0.0125 m, the finest cell condition (47) allows on those
- * scenes, which comes closest to fine's 0.2 % without reaching it. The time step does not move the
- * reference scenes (their nets are not yet loaded in 4 h), but it moves a loaded net:
- * cases/example.json at 0.1 m cells has a structure force of 28.3 kN and a largest tension of 24.5
- * kN with 7200 s steps against 22.0 kN and 3.1-4.6 kN with 3600, 1800 or 900 s (contact sets are
- * renewed once a step), and at 0.025 m its largest tension is 2.22 kN with 3600 s and 2.41 kN with
- * 1800 s steps. So the steps stay at most 3600 s and halve with each preset; quadrature
- * keeps more directions for bond failure, which the reference scenes do not exercise.
+ * 0.025 m 0.52 %, 0.0125 m 0.26 %. Draft takes the cheapest within 5 %, standard the
+ * cheapest within 1 %. The loaded net of cases/example.json agrees: its largest wire
+ * tension is 2.22 kN at 0.05, 0.025 and 0.0125 m (its 0.08 m sections are less than a
+ * 0.1 m cell, where it is 3.5 kN). Fine takes 0.0125 m, the finest cell condition (47)
+ * allows on those scenes, which comes closest to fine's 0.2 % without reaching it. The time
+ * step moves neither the reference scenes (linear bonds, nets not yet loaded in 4 h) nor
+ * the example (largest tension 3.50-3.52 kN with 7200 to 900 s steps at 0.1 m cells); the
+ * steps halve with each preset all the same, since a net's contacts are renewed once a
+ * step and their error is first order in it (cases/hard/slack_net_sag_1m: 0.7 % from 3600
+ * to 1800 s). Quadrature keeps more directions for bond failure, which the reference scenes
+ * do not exercise.
  */
 static const av_preset k_presets[3] = {
     {0.10, 3600.0, 8, 6, 1e-3, 0.012},
-    {0.025, 1800.0, 12, 8, 1e-4, 0.0052},
+    {0.05, 1800.0, 12, 8, 1e-4, 0.008},
     {0.0125, 900.0, 16, 12, 1e-5, 0.0026},
 };
 

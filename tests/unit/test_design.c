@@ -155,7 +155,7 @@ static char *design_with(const char *simulation) {
 static void test_presets(void **state) {
     (void)state;
     static const char *const names[] = {"draft", "standard", "fine"};
-    static const double cell[] = {0.1, 0.025, 0.0125}, dt[] = {3600, 1800, 900},
+    static const double cell[] = {0.1, 0.05, 0.0125}, dt[] = {3600, 1800, 900},
                         tol[] = {1e-3, 1e-4, 1e-5};
     static const int nt[] = {8, 12, 16}, nm[] = {6, 8, 12};
     for (int a = 0; a < 3; a++) {
@@ -194,7 +194,7 @@ static void test_presets(void **state) {
     text = design_with("{\"duration_s\": 600}");
     assert_int_equal(validate_text(text, &s, &e), AV_OK);
     assert_int_equal(s.accuracy, AV_ACCURACY_STANDARD);
-    assert_true(s.time_step_s == 600 && s.cell_m == 0.025);
+    assert_true(s.time_step_s == 600 && s.cell_m == 0.05);
     av_scene_release(&s);
     free(text);
     /* mass scaling with the dynamic integrator */
