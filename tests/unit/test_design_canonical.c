@@ -70,7 +70,7 @@ static void test_order_and_spelling(void **state) {
     /* one form per number, defaults and presets filled in, poles sorted */
     assert_non_null(strstr(a, "\"duration_s\":1000,"));
     assert_non_null(strstr(a, "\"ground_friction_deg\":0}"));
-    assert_non_null(strstr(a, "\"cell_m\":0.025,"));
+    assert_non_null(strstr(a, "\"cell_m\":0.05,"));
     assert_non_null(strstr(a, "\"quadrature\":[12,8]"));
     assert_non_null(strstr(a, "\"ground_class\":\"III\""));
     assert_non_null(strstr(a, "\"breaking_load_n\":null"));
