@@ -550,7 +550,9 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         /* backtrack along the Newton direction until the potential falls enough (Armijo):
          * a slack or nearly straight rope makes the full step overshoot, its stiffness
          * growing with its sag. Near the solution the potential's round-off hides the
-         * decrease, and a smaller residual is progress enough. */
+         * decrease, and a residual smaller by half the step's share is progress enough, at
+         * any length of step (accepted at the full step only, a damped step that halved
+         * the residual was thrown away and Newton stalled at its cap on slack nets). */
         double slope = src == AV_OK ? dot(step, w->r, n) : 0.0, rnew = INFINITY;
         int accepted = 0;
         for (int k = 0, tries = src == AV_OK && slope > 0.0 ? AV_NEWTON_BACKTRACK : 0; k < tries;
@@ -561,7 +563,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             if (av_dof_residual(m, w->x, w->r, w->cell_f) != AV_OK) continue;
             rnew = norm2(w->r, n);
             double pnew = potential(m);
-            if (pnew <= p_now - 1e-4 * alpha * slope || (k == 0 && rnew < 0.5 * rnorm)) {
+            if (pnew <= p_now - 1e-4 * alpha * slope || rnew < (1.0 - 0.5 * alpha) * rnorm) {
                 accepted = 1;
                 p_now = pnew;
                 break;
