@@ -17,6 +17,7 @@
 #define AV_MAX_ROUNDS 200
 #define AV_BALANCE_TOL 1e-7
 #define AV_BALANCE_LIMIT 1e-6
+#define AV_TIGHTENINGS 4 /* equilibria, each at a tenth of the last tolerance */
 #define AV_POLL_EVERY 64 /* relaxation iterations are one residual each: cheap */
 
 int av_work_init(av_work *w, const av_model *m) {
@@ -100,7 +101,7 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
     qs_ctx q = {m, w, 10.0 * (s->length_m + s->width_m), 0};
     av_relax_problem p = {m->n_dof, &q, qs_residual, qs_stiffness, NULL};
     double tol = s->tolerance;
-    for (int attempt = 0; attempt < 4; attempt++) {
+    for (int attempt = 0; attempt < AV_TIGHTENINGS; attempt++) {
         long cap = 20000 + 400L * (m->n2 + m->n3);
         av_relax_opts o = {tol, m->force_scale, cap, 20};
         av_relax_stats rs = {0};
@@ -129,11 +130,11 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
         if (off <= AV_BALANCE_TOL) return AV_OK;
         tol *= 0.1;
         /* the results promise a balance within AV_BALANCE_LIMIT: no run ends above it unsaid */
-        if (attempt == 3 && off > AV_BALANCE_LIMIT) {
+        if (attempt == AV_TIGHTENINGS - 1 && off > AV_BALANCE_LIMIT) {
             snprintf(msg, msg_len,
                      "global balance not reached: the out-of-balance forces sum to %.3g of the "
-                     "driving weight after four tightenings of the tolerance (limit %.0e)",
-                     off, AV_BALANCE_LIMIT);
+                     "driving weight after %d tightenings of the tolerance (limit %.0e)",
+                     off, AV_TIGHTENINGS, AV_BALANCE_LIMIT);
             return AV_ENOCONV;
         }
     }
