@@ -11,10 +11,6 @@
  *                    error, 1 %;
  *   column_factor    one-column scenes: the creep velocity of the last step against the
  *                    analytic viscous profile times this factor (to 2 %);
- *   pending          the run does not reach its expectation yet, for a reason in the
- *                    equilibrium iteration (the text says which); the test then asserts
- *                    the honest failure it gives today, "pending_status" with a first
- *                    message holding "pending_reason", and is reported as skipped;
  *   refine_pending   the refinement check cannot be afforded or does not hold yet (the
  *                    text says why): every other check runs, the test is reported skipped.
  * Every case: finite numbers everywhere, a documented status with a message unless ok,
@@ -187,7 +183,6 @@ static void check_refinement(const char *name, const cJSON *exp, const av_scene 
  * after freeing what it holds: skip() does not return). */
 static int run_case(const char *name, const cJSON *exp) {
     const char *want = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "status"));
-    const char *pending = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "pending"));
     assert_non_null(want);
     cJSON *d = load_case(name);
     av_scene s;
@@ -214,20 +209,6 @@ static int run_case(const char *name, const cJSON *exp) {
     const char *broken = ht_invariants(&s, &r);
     if (broken) fprintf(stderr, "  invariant: %s\n", broken);
     assert_null(broken);
-    if (pending && strcmp(status_name(r.status), want) != 0) {
-        const char *now =
-            cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "pending_status"));
-        const char *now_reason =
-            cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "pending_reason"));
-        fprintf(stderr, "  pending (expected %s): %s\n", want, pending);
-        assert_non_null(now);
-        assert_string_equal(status_name(r.status), now);
-        if (now_reason) assert_non_null(strstr(r.messages[0], now_reason));
-        av_result_release(&r);
-        av_scene_release(&s);
-        cJSON_Delete(d);
-        return 1;
-    }
     assert_string_equal(status_name(r.status), want);
     const char *reason = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "reason"));
     if (reason) {
