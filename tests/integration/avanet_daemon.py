@@ -42,6 +42,16 @@ def variant(design, density=None, duration_s=None, name=None):
     return d
 
 
+def long_design(name="long two spans"):
+    """The two-span net at the standard preset over 2 000 times its duration (8 000 h, within
+    the one-year limit): minutes of solving, so a test surely sees it running and cancels,
+    signals or kills it long before it would end."""
+    net = load_design("two_span")
+    d = variant(net, duration_s=net["simulation"]["duration_s"] * 2000, name=name)
+    d["simulation"]["accuracy"] = "standard"
+    return d
+
+
 def reordered(value):
     """The same JSON value with every object's keys in reverse order."""
     if isinstance(value, dict):

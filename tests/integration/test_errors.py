@@ -5,11 +5,10 @@ import json
 import socket
 import time
 
-from avanet_daemon import assert_error, load_design, variant
+from avanet_daemon import assert_error, load_design, long_design, variant
 from http_raw import receive
 
 FAST = load_design("column")
-NET = load_design("two_span")
 LIMIT = 1024 * 1024
 
 
@@ -62,7 +61,7 @@ def test_405_wrong_method(serve):
 
 def test_409_result_before_done(serve):
     d = serve("--workers", "1")
-    slow = variant(NET, duration_s=NET["simulation"]["duration_s"] * 200, name="slow")
+    slow = long_design("slow")
     job = d.submit(slow).json()["job"]
     err = assert_error(d.get(f"/api/v1/jobs/{job}/result"), 409, "not_done")
     assert str(job) in err["message"]

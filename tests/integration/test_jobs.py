@@ -3,14 +3,14 @@ import concurrent.futures
 import json
 import time
 
-from avanet_daemon import (REPO, assert_error, cli_run, load_design, reordered, variant,
-                           without_wall_time)
+from avanet_daemon import (REPO, assert_error, cli_run, load_design, long_design, reordered,
+                           variant, without_wall_time)
 
 # A design that solves in a blink, a small net (under a second), and that net over a long
 # enough time to be caught running (it is always cancelled).
 FAST = load_design("column")
 NET = load_design("two_span")
-SLOW = variant(NET, duration_s=NET["simulation"]["duration_s"] * 200, name="long two spans")
+SLOW = long_design()
 
 
 def test_submit_poll_result_equals_cli(serve, tmp_path):

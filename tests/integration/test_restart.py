@@ -9,7 +9,7 @@ import socket
 import sqlite3
 import time
 
-from avanet_daemon import REPO, load_design, variant
+from avanet_daemon import REPO, load_design, long_design, variant
 
 FAST = load_design("column")
 NET = load_design("two_span")
@@ -41,7 +41,7 @@ def test_kill_9_while_jobs_run_then_restart(serve, tmp_path):
 
 def test_sigterm_requeues_running_job_and_exits_0(serve, tmp_path):
     d = serve("--workers", "1")
-    slow = variant(NET, duration_s=NET["simulation"]["duration_s"] * 200, name="slow")
+    slow = long_design("slow")
     job = d.submit(slow).json()["job"]
     assert d.wait(job, states=("running", "done"))["status"] == "running"
     assert d.stop(signal.SIGTERM) == 0
