@@ -2,9 +2,12 @@
  * contact.c — snow against the net (Nicot et al., Part I, section 3.3.3; DESIGN.md
  * section 5). Each net node owns a closed square section of side s in the (x2, x3) plane;
  * a cell whose centre is inside a section is under that node (the nearest one where
- * sections overlap). It comes into contact when its front L + u reaches the node's X1
- * from upstream, and then moves with the node along k1 (55); the reaction R >= 0 follows
- * from that constraint. A cell that would pull the node upslope (R < 0) leaves it. A cell
+ * sections overlap). Where the sections of neighbouring nodes meet inside the cell, the
+ * cell is shared: it moves with each of those nodes by the share of its area in that
+ * node's part, and pushes on each by the same share (with one node, this is (55) as the
+ * paper has it). It comes into contact when its front L + u reaches its nodes' X1 from
+ * upstream, and then moves with them along k1; the reaction R >= 0 follows from that
+ * constraint. A cell that would pull the node upslope (R < 0) leaves it. A cell
  * already downstream of a node when it comes under it has passed through the mesh. Cells
  * under a fixed node are blocked, like those upstream of a pole.
  *
@@ -20,17 +23,18 @@
  * section is.
  */
 #include <math.h>
+#include <string.h>
 
 #include "model.h"
 
 #define AV_CONTACT_EPS_M 1e-9
 
-/* Node whose section holds the centre of cell c, the nearest where sections overlap; -1
- * if none. Ties (within a nanometre) go to the node nearer the middle of the snowpack,
- * then the lower one, so that a symmetric design stays symmetric. */
-static int owner_of(const av_model *m, int c, const double (*x)[3]) {
+/* Node whose section holds the point (c2, c3), the nearest where sections overlap; -1 if
+ * none. Ties (within a nanometre) go to the node nearer the middle of the snowpack, then
+ * the lower one, so that a symmetric design stays symmetric. */
+static int owner_at(const av_model *m, double c2, double c3, const double (*x)[3]) {
     double half = 0.5 * m->scene->net.contact_size_m, mid = 0.5 * m->scene->width_m;
-    double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c), best = INFINITY;
+    double best = INFINITY;
     int owner = -1;
     for (int j = 0; j < m->net.n_nodes; j++) {
         double d2 = fabs(x[j][1] - c2), d3 = fabs(x[j][2] - c3);
@@ -48,6 +52,117 @@ static int owner_of(const av_model *m, int c, const double (*x)[3]) {
         }
     }
     return owner;
+}
+
+static int owner_of(const av_model *m, int c, const double (*x)[3]) {
+    return owner_at(m, av_cell_x2(m, c), av_cell_x3(m, c), x);
+}
+
+/* Nodes whose sections may reach one cell: far more than any net has there. */
+#define AV_CANDIDATES 32
+
+/* Area of the convex polygon p[0..n-1]. */
+static double polygon_area(const double (*p)[2], int n) {
+    double a = 0.0;
+    for (int i = 0; i < n; i++) {
+        const double *u = p[i], *v = p[(i + 1) % n];
+        a += u[0] * v[1] - v[0] * u[1];
+    }
+    return 0.5 * fabs(a);
+}
+
+/* Clip the convex polygon p (n vertices) to the half-plane a x + b y <= c, in place;
+ * returns the new count (Sutherland-Hodgman). */
+#define AV_CLIP_MAX (4 + AV_CANDIDATES)
+static int clip(double (*p)[2], int n, double a, double b, double c) {
+    double out[AV_CLIP_MAX][2];
+    int m = 0;
+    for (int i = 0; i < n && m < AV_CLIP_MAX - 1; i++) {
+        const double *u = p[i], *v = p[(i + 1) % n];
+        double fu = a * u[0] + b * u[1] - c, fv = a * v[0] + b * v[1] - c;
+        if (fu <= 0.0) {
+            out[m][0] = u[0], out[m][1] = u[1], m++;
+        }
+        if ((fu < 0.0 && fv > 0.0) || (fu > 0.0 && fv < 0.0)) {
+            double t = fu / (fu - fv);
+            out[m][0] = u[0] + t * (v[0] - u[0]), out[m][1] = u[1] + t * (v[1] - u[1]), m++;
+        }
+    }
+    memcpy(p, out, sizeof(double[2]) * (size_t)m);
+    return m;
+}
+
+/* The free nodes cell c (under the free node j) moves with, and their shares: node k's
+ * share is the area of the cell inside its section and nearer to k than to every other
+ * node whose section reaches the cell (exact: the cell clipped to k's section, then to
+ * the half-planes of those nodes), over the area the free nodes have. A cell inside one
+ * section moves with that node alone, as in (55); one that straddles the sections of
+ * neighbouring nodes pushes on each by the part it has there, so that a node's load is
+ * the snow of its part of the section, not the whole cells whose centres fall in it
+ * (between one cell less and one more as the grid slides under the nodes). Beyond
+ * AV_TIE_MAX nodes the smallest shares go to j. */
+static void tie_cell(const av_model *m, int c, int j, av_tie *t) {
+    const double(*x)[3] = (const double(*)[3])m->x;
+    double half = 0.5 * m->scene->net.contact_size_m, h2 = 0.5 * m->w_e,
+           h3 = 0.5 * m->row_h[c % m->n3];
+    double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c);
+    int cand[AV_CANDIDATES], nc = 0;
+    for (int k = 0; k < m->net.n_nodes && nc < AV_CANDIDATES; k++)
+        if (fabs(x[k][1] - c2) < half + h2 && fabs(x[k][2] - c3) < half + h3) cand[nc++] = k;
+    int node[AV_CANDIDATES], n = 0;
+    double area[AV_CANDIDATES], total = 0.0;
+    for (int a = 0; a < nc; a++) {
+        int k = cand[a];
+        double lo2 = fmax(c2 - h2, x[k][1] - half), hi2 = fmin(c2 + h2, x[k][1] + half);
+        double lo3 = fmax(c3 - h3, x[k][2] - half), hi3 = fmin(c3 + h3, x[k][2] + half);
+        if (!(hi2 > lo2 && hi3 > lo3)) continue;
+        double p[AV_CLIP_MAX][2] = {{lo2, lo3}, {hi2, lo3}, {hi2, hi3}, {lo2, hi3}};
+        int np = 4;
+        for (int b = 0; b < nc && np >= 3; b++) {
+            int o = cand[b];
+            if (o == k) continue;
+            double d2 = x[o][1] - x[k][1], d3 = x[o][2] - x[k][2];
+            double mid = 0.5 * (d2 * (x[o][1] + x[k][1]) + d3 * (x[o][2] + x[k][2]));
+            np = clip(p, np, d2, d3, mid);
+        }
+        double ak = np >= 3 ? polygon_area((const double(*)[2])p, np) : 0.0;
+        if (k == j) ak = fmax(ak, 1e-12 * h2 * h3); /* j holds the centre: never none */
+        if (!(ak > 0.0) || (m->net.fixed[k] && k != j)) continue;
+        node[n] = k, area[n++] = ak, total += ak;
+    }
+    /* the largest shares first, the rest given to j */
+    for (int a = 1; a < n; a++)
+        for (int b = a; b > 0 && area[b] > area[b - 1]; b--) {
+            int tn = node[b];
+            double ta = area[b];
+            node[b] = node[b - 1], area[b] = area[b - 1];
+            node[b - 1] = tn, area[b - 1] = ta;
+        }
+    int keep = n < AV_TIE_MAX ? n : AV_TIE_MAX, has_j = 0;
+    for (int a = 0; a < keep; a++)
+        has_j |= node[a] == j;
+    if (!has_j) { /* j among the dropped: it takes the last kept place */
+        int a = keep;
+        while (node[a] != j)
+            a++;
+        node[keep - 1] = j, area[keep - 1] = area[a];
+    }
+    double kept = 0.0;
+    for (int a = 0; a < keep; a++)
+        kept += area[a];
+    t->n = keep;
+    for (int a = 0; a < keep; a++) {
+        t->node[a] = node[a];
+        t->w[a] = (area[a] + (node[a] == j ? total - kept : 0.0)) / total;
+    }
+}
+
+double av_contact_x1(const av_model *m, int c, const double (*x)[3]) {
+    const av_tie *t = &m->tie[c];
+    double x1 = 0.0;
+    for (int i = 0; i < t->n; i++)
+        x1 += t->w[i] * x[t->node[i]][0];
+    return x1;
 }
 
 static int held_by_node(const av_model *m, int c) {
@@ -116,22 +231,26 @@ void av_contact_refresh(av_model *m) {
         if (m->blocked[c] == 1) continue; /* upstream of a pole */
         int j = owner_of(m, c, (const double(*)[3])m->x);
         int same = j >= 0 && j == m->cell_node[c];
-        double front = L + m->u[c];
+        double front = L + m->u[c], x1 = 0.0;
+        if (j >= 0 && !m->net.fixed[j]) {
+            tie_cell(m, c, j, &m->tie[c]);
+            x1 = av_contact_x1(m, c, (const double(*)[3])m->x);
+        }
         if (j < 0) {
             m->contact[c] = AV_CELL_FREE;
         } else if (m->net.fixed[j]) {
             m->blocked[c] = 2;
             m->contact[c] = AV_CELL_TOUCH;
         } else if (same && m->contact[c] == AV_CELL_TOUCH) {
-            /* stays with its node: the front closed its gap in the step it met the node */
-            m->gap[c] = fmax(0.0, m->x[j][0] - front);
+            /* stays with its nodes: the front closed its gap in the step it met them */
+            m->gap[c] = fmax(0.0, x1 - front);
         } else if (same && m->contact[c] == AV_CELL_PASSED) {
             /* still through the mesh */
-        } else if (front > m->x[j][0] + AV_CONTACT_EPS_M && !same) {
+        } else if (front > x1 + AV_CONTACT_EPS_M && !same) {
             m->contact[c] = AV_CELL_PASSED;
-        } else if (front >= m->x[j][0] - AV_CONTACT_EPS_M) {
+        } else if (front >= x1 - AV_CONTACT_EPS_M) {
             m->contact[c] = AV_CELL_TOUCH;
-            m->gap[c] = fmax(0.0, m->x[j][0] - front);
+            m->gap[c] = fmax(0.0, x1 - front);
         } else {
             m->contact[c] = AV_CELL_UNDER;
         }
@@ -148,15 +267,17 @@ int av_contact_update(av_model *m, const double *cell_force) {
     int changes = 0;
     for (int c = 0; c < m->n_cells; c++) {
         if (m->blocked[c]) continue;
-        int j = m->cell_node[c];
         if (m->contact[c] == AV_CELL_TOUCH && cell_force[c] < -tiny) {
             m->contact[c] = AV_CELL_UNDER;
             changes++;
-        } else if (m->contact[c] == AV_CELL_UNDER &&
-                   L + m->u[c] + m->du[c] >= m->x[j][0] + m->dx[j][0] + AV_CONTACT_EPS_M) {
-            m->contact[c] = AV_CELL_TOUCH;
-            m->gap[c] = m->x[j][0] - (L + m->u[c]);
-            changes++;
+        } else if (m->contact[c] == AV_CELL_UNDER) {
+            double x1 = av_contact_x1(m, c, (const double(*)[3])m->x);
+            double dx1 = av_contact_x1(m, c, (const double(*)[3])m->dx);
+            if (L + m->u[c] + m->du[c] >= x1 + dx1 + AV_CONTACT_EPS_M) {
+                m->contact[c] = AV_CELL_TOUCH;
+                m->gap[c] = x1 - (L + m->u[c]);
+                changes++;
+            }
         }
     }
     if (changes > 0) section_faces(m, 0);

@@ -1,8 +1,9 @@
 /*
  * dof.c — degrees of freedom of the assembled scene and its out-of-balance force (48),
  * (53): one unknown per free cell (its displacement increment along k1), three per free
- * net node, and a cell in contact shares its node's k1 unknown (55). Blocked cells (poles,
- * fixed nodes) have none; the force on them is the structure's reaction.
+ * net node, and a cell in contact moves with its nodes' k1 unknowns (55), weighted by the
+ * shares of the cell inside their sections. Blocked cells (poles, fixed nodes) have none;
+ * the force on them is the structure's reaction.
  */
 #include <math.h>
 #include <string.h>
@@ -20,7 +21,7 @@ int av_dof_number(av_model *m) {
         if (m->blocked[c])
             m->cell_dof[c] = -1;
         else if (m->has_net && m->contact[c] == AV_CELL_TOUCH)
-            m->cell_dof[c] = m->node_dof[m->cell_node[c]][0];
+            m->cell_dof[c] = -1;
         else
             m->cell_dof[c] = n++;
     }
@@ -32,10 +33,30 @@ static int tied(const av_model *m, int c) {
     return m->has_net && !m->blocked[c] && m->contact[c] == AV_CELL_TOUCH;
 }
 
+int av_cell_dofs(const av_model *m, int c, int dof[AV_TIE_MAX], double w[AV_TIE_MAX]) {
+    if (m->blocked[c]) return 0;
+    if (!tied(m, c)) {
+        dof[0] = m->cell_dof[c];
+        w[0] = 1.0;
+        return 1;
+    }
+    const av_tie *t = &m->tie[c];
+    for (int i = 0; i < t->n; i++) {
+        dof[i] = m->node_dof[t->node[i]][0];
+        w[i] = t->w[i];
+    }
+    return t->n;
+}
+
 void av_dof_scatter(av_model *m, const double *x) {
+    int dof[AV_TIE_MAX];
+    double w[AV_TIE_MAX];
     for (int c = 0; c < m->n_cells; c++) {
-        int d = m->cell_dof[c];
-        m->du[c] = d < 0 ? 0.0 : x[d] + (tied(m, c) ? m->gap[c] : 0.0);
+        int n = av_cell_dofs(m, c, dof, w);
+        double du = n > 0 && tied(m, c) ? m->gap[c] : 0.0;
+        for (int i = 0; i < n; i++)
+            du += w[i] * x[dof[i]];
+        m->du[c] = du;
     }
     if (!m->has_net) return;
     for (int j = 0; j < m->net.n_nodes; j++)
@@ -82,9 +103,12 @@ int av_dof_residual(av_model *m, const double *x, double *r, double *cell_f) {
     av_dof_scatter(m, x);
     av_model_forces(m, cell_f);
     memset(r, 0, sizeof(double) * (size_t)m->n_dof);
+    int dof[AV_TIE_MAX];
+    double w[AV_TIE_MAX];
     for (int c = 0; c < m->n_cells; c++) {
-        int d = m->cell_dof[c];
-        if (d >= 0) r[d] += cell_f[c];
+        int n = av_cell_dofs(m, c, dof, w);
+        for (int i = 0; i < n; i++)
+            r[dof[i]] += w[i] * cell_f[c];
     }
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)
@@ -110,8 +134,14 @@ void av_dof_stiffness(av_model *m, const double *x, double *k) {
         av_point_trial(&m->laws[fc->law], &fc->pt, 0.0, fc->d13, m->dt, sigma, t);
         kc[fc->a] += fc->area_m2 * fabs(t[1][1]) / (2.0 * fc->dist_m);
     }
-    for (int c = 0; c < nc; c++)
-        if (m->cell_dof[c] >= 0) k[m->cell_dof[c]] += kc[c];
+    /* a tied cell's row bound w_i sum_k w_k kc = w_i kc on each of its nodes */
+    int dof[AV_TIE_MAX];
+    double w[AV_TIE_MAX];
+    for (int c = 0; c < nc; c++) {
+        int n = av_cell_dofs(m, c, dof, w);
+        for (int i = 0; i < n; i++)
+            k[dof[i]] += w[i] * kc[c];
+    }
     if (m->has_net) {
         double(*kn)[3] = m->knode;
         trial_positions(m);

@@ -49,8 +49,13 @@ static double scene_steps(const av_scene *s, double dt) {
 /* Mass of every unknown: the entities that share it, scaled. */
 static void dof_masses(const av_model *m, const av_dynamic *dyn, double *mass) {
     memset(mass, 0, sizeof(double) * (size_t)m->n_dof);
-    for (int c = 0; c < m->n_cells; c++)
-        if (m->cell_dof[c] >= 0) mass[m->cell_dof[c]] += m->cell_mass[c];
+    int dof[AV_TIE_MAX];
+    double w[AV_TIE_MAX];
+    for (int c = 0; c < m->n_cells; c++) { /* a tied cell lumped on its nodes by share */
+        int n = av_cell_dofs(m, c, dof, w);
+        for (int i = 0; i < n; i++)
+            mass[dof[i]] += w[i] * m->cell_mass[c];
+    }
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)
             for (int k = 0; k < 3; k++)
@@ -65,9 +70,13 @@ static void dof_masses(const av_model *m, const av_dynamic *dyn, double *mass) {
 static void dof_velocities(const av_model *m, const av_dynamic *dyn, const double *mass,
                            double *v) {
     memset(v, 0, sizeof(double) * (size_t)m->n_dof);
-    for (int c = 0; c < m->n_cells; c++)
-        if (m->cell_dof[c] >= 0)
-            v[m->cell_dof[c]] += dyn->mass_scaling * m->cell_mass[c] * dyn->vcell[c];
+    int dof[AV_TIE_MAX];
+    double w[AV_TIE_MAX];
+    for (int c = 0; c < m->n_cells; c++) {
+        int n = av_cell_dofs(m, c, dof, w);
+        for (int i = 0; i < n; i++)
+            v[dof[i]] += w[i] * dyn->mass_scaling * m->cell_mass[c] * dyn->vcell[c];
+    }
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)
             for (int k = 0; k < 3; k++)
@@ -79,9 +88,19 @@ static void dof_velocities(const av_model *m, const av_dynamic *dyn, const doubl
         v[i] = mass[i] > 0.0 ? v[i] / mass[i] : 0.0;
 }
 
+/* The velocity of a cell: of its unknowns by their weights. */
+static double cell_value(const av_model *m, int c, const double *v) {
+    int dof[AV_TIE_MAX];
+    double w[AV_TIE_MAX], sum = 0.0;
+    int n = av_cell_dofs(m, c, dof, w);
+    for (int i = 0; i < n; i++)
+        sum += w[i] * v[dof[i]];
+    return sum;
+}
+
 static void entity_velocities(const av_model *m, av_dynamic *dyn, const double *v) {
     for (int c = 0; c < m->n_cells; c++)
-        dyn->vcell[c] = m->cell_dof[c] >= 0 ? v[m->cell_dof[c]] : 0.0;
+        dyn->vcell[c] = cell_value(m, c, v);
     if (!m->has_net) return;
     for (int j = 0; j < m->net.n_nodes; j++)
         for (int k = 0; k < 3; k++)
@@ -179,9 +198,13 @@ static void adapt_damping(const av_model *m, av_work *w, av_dynamic *dyn) {
 
 /* Cell forces as the contact sees them: what is left after the body's own acceleration. */
 static void contact_forces(const av_model *m, av_work *w, const av_dynamic *dyn) {
+    int dof[AV_TIE_MAX];
+    double wt[AV_TIE_MAX];
     for (int c = 0; c < m->n_cells; c++) {
-        int d = m->cell_dof[c];
-        double a = d >= 0 && w->mass[d] > 0.0 ? w->r[d] / w->mass[d] : 0.0;
+        int n = av_cell_dofs(m, c, dof, wt);
+        double a = 0.0;
+        for (int i = 0; i < n; i++)
+            if (w->mass[dof[i]] > 0.0) a += wt[i] * w->r[dof[i]] / w->mass[dof[i]];
         w->k[c] = w->cell_f[c] - dyn->mass_scaling * m->cell_mass[c] * a;
     }
 }

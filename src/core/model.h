@@ -69,6 +69,15 @@ typedef enum {
     AV_CELL_PASSED    /* under a node but already downstream of it: not caught */
 } av_cell_contact;
 
+/* The free nodes a cell in contact moves with along k1 and their shares of it (summing to
+ * 1): the parts of the cell inside each node's section, nearest node where they overlap. */
+#define AV_TIE_MAX 4
+typedef struct av_tie {
+    int n;
+    int node[AV_TIE_MAX];
+    double w[AV_TIE_MAX];
+} av_tie;
+
 /* What the caller's hooks were last told (solve.c), so that an integrator can call them
  * within a step too: a step can last most of a run (the first holds the elastic response),
  * and a cancel must not wait for its end. */
@@ -120,11 +129,12 @@ typedef struct av_model {
     double (*knode)[3];      /* scratch: node stiffness */
     /* contact */
     av_cell_contact *contact;
-    int *cell_node; /* node a cell is under, or -1 */
-    double *gap;    /* X1 - (L + u) when the contact was made */
+    int *cell_node; /* node whose section holds the cell's centre, or -1 */
+    av_tie *tie;    /* the nodes the cell moves with once in contact */
+    double *gap;    /* front's gap to its nodes' X1 when the contact was made */
     /* degrees of freedom */
     int n_dof;
-    int *cell_dof;      /* -1: blocked */
+    int *cell_dof;      /* own unknown; -1: blocked or in contact (then its nodes' k1) */
     int (*node_dof)[3]; /* -1: fixed */
     /* effects */
     unsigned char on[AV_FX_COUNT];
@@ -180,9 +190,14 @@ int av_poles_block(av_model *m, char *msg, size_t msg_len);
 /* --- contact.c --- */
 void av_contact_refresh(av_model *m);
 int av_contact_update(av_model *m, const double *cell_force);
+/* The k1 position the front of cell c in contact meets: its nodes' X1 in x, by their shares. */
+double av_contact_x1(const av_model *m, int c, const double (*x)[3]);
 
 /* --- dof.c: degrees of freedom and the assembled residual --- */
 int av_dof_number(av_model *m);
+/* The unknowns cell c moves with along k1 and their weights (its own with weight 1, or its
+ * nodes' k1 unknowns by their shares); returns how many, 0 when it is blocked. */
+int av_cell_dofs(const av_model *m, int c, int dof[AV_TIE_MAX], double w[AV_TIE_MAX]);
 void av_dof_scatter(av_model *m, const double *x);
 void av_dof_gather(const av_model *m, double *x);
 void av_model_forces(av_model *m, double *cell_f);

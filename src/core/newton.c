@@ -56,23 +56,45 @@ static int by_place(const void *a, const void *b) {
  * given once, i != j meaning the pair (i, j) and (j, i)). */
 typedef void (*entry_fn)(void *ctx, int i, int j, double v);
 
-static void add_pair(entry_fn f, void *ctx, int da, int db, double k) {
-    if (da == db) return; /* two cells moving with one node: no relative motion */
-    if (da >= 0) f(ctx, da, da, k);
-    if (db >= 0) f(ctx, db, db, k);
-    if (da >= 0 && db >= 0 && da != db) f(ctx, da, db, -k);
+/* A face of stiffness k between cells a and b (b < 0: the ground under a): the energy
+ * k (du_a - du_b)^2 / 2 with each du the weighted sum of the unknowns its cell moves with,
+ * so the entries k c_p c_q over the merged coefficients c (a's weights, minus b's). */
+static void add_pair(entry_fn f, void *ctx, const av_model *m, int a, int b, double k) {
+    int dof[2 * AV_TIE_MAX];
+    double c[2 * AV_TIE_MAX];
+    int n = av_cell_dofs(m, a, dof, c);
+    if (b >= 0) {
+        int db[AV_TIE_MAX];
+        double wb[AV_TIE_MAX];
+        int nb = av_cell_dofs(m, b, db, wb);
+        for (int i = 0; i < nb; i++) {
+            int p = 0;
+            while (p < n && dof[p] != db[i])
+                p++;
+            if (p == n) {
+                dof[n] = db[i];
+                c[n++] = 0.0;
+            }
+            c[p] -= wb[i];
+        }
+    }
+    for (int p = 0; p < n; p++) {
+        if (fabs(c[p]) < 1e-15) continue; /* two cells moving with one node: no relative motion */
+        f(ctx, dof[p], dof[p], k * c[p] * c[p]);
+        for (int q = p + 1; q < n; q++)
+            if (fabs(c[q]) >= 1e-15) f(ctx, dof[p], dof[q], k * c[p] * c[q]);
+    }
 }
 
 static void visit_tangent(av_model *m, entry_fn f, void *ctx) {
     for (int i = 0; i < m->n_faces; i++) {
         av_face *fc = &m->faces[i];
         double sigma[2], t[2][2];
-        int da = m->cell_dof[fc->a], db = fc->b >= 0 ? m->cell_dof[fc->b] : -1;
         if (fc->kind == AV_FACE_GROUND && (fc->slipping || m->blocked[fc->a])) continue;
         av_point_trial(&m->laws[fc->law], &fc->pt, fc->d12, fc->d13, m->dt, sigma, t);
         int nn = fc->kind == AV_FACE_UP || fc->kind == AV_FACE_GROUND;
         double k = fc->area_m2 * fabs(t[nn][nn]) / (2.0 * fc->dist_m);
-        add_pair(f, ctx, da, db, k);
+        add_pair(f, ctx, m, fc->a, fc->b, k);
     }
     if (!m->has_net) return;
     const av_net *net = &m->net;

@@ -53,12 +53,12 @@ static holding holding_forces(const av_model *m) {
 
 /* Inertia along k1 of a dynamic state: the sum of the out-of-balance forces r (the mass
  * times the acceleration of each unknown) over the unknowns that move along k1, each
- * counted once (a cell in contact shares its node's). */
+ * counted once (a cell in contact has none of its own: it moves with its nodes'). */
 static double inertia_k1(const av_model *m, const double *r) {
     double sum = 0.0;
     for (int c = 0; c < m->n_cells; c++) {
         int d = m->cell_dof[c];
-        if (d >= 0 && !(m->has_net && m->contact[c] == AV_CELL_TOUCH)) sum += r[d];
+        if (d >= 0) sum += r[d];
     }
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)

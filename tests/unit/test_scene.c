@@ -431,7 +431,8 @@ static void test_contact_front_on_node(void **state) {
         assert_int_equal(av_quasistatic_step(&m, &w, 900.0, &st, msg, sizeof msg), AV_OK);
         for (int c = 0; c < m.n_cells; c++) {
             if (m.blocked[c] || m.contact[c] != AV_CELL_TOUCH) continue;
-            double front = s.length_m + m.u[c], node = m.x[m.cell_node[c]][0];
+            double front = s.length_m + m.u[c];
+            double node = av_contact_x1(&m, c, (const double(*)[3])m.x);
             if (!(fabs(front - node) < 1e-9))
                 fprintf(stderr, "step %d cell %d: front %.12g, node %.12g\n", k, c, front, node);
             assert_true(fabs(front - node) < 1e-9);
@@ -442,6 +443,97 @@ static void test_contact_front_on_node(void **state) {
     av_work_release(&w);
     av_model_release(&m);
     av_scene_release(&s);
+}
+
+/* Area of node j's part of the snow, by brute force on points dx apart: the points of its
+ * section (half side `half`) inside the snow (0 <= x3 <= depth) that no other node whose
+ * section holds them is nearer to (the definition of DESIGN.md section 5, with overlapping
+ * sections split between their nodes). */
+static double node_area(const av_model *m, int j, double half, double depth, double dx) {
+    const double(*x)[3] = (const double(*)[3])m->x;
+    double area = 0.0;
+    for (double p2 = x[j][1] - half + 0.5 * dx; p2 < x[j][1] + half; p2 += dx)
+        for (double p3 = x[j][2] - half + 0.5 * dx; p3 < x[j][2] + half; p3 += dx) {
+            if (p3 < 0.0 || p3 > depth) continue;
+            double dj = hypot(p2 - x[j][1], p3 - x[j][2]);
+            int nearest = 1;
+            for (int k = 0; k < m->net.n_nodes && nearest; k++)
+                if (k != j && fabs(p2 - x[k][1]) <= half && fabs(p3 - x[k][2]) <= half &&
+                    hypot(p2 - x[k][1], p3 - x[k][2]) < dj - 1e-12)
+                    nearest = 0;
+            area += nearest ? dx * dx : 0.0;
+        }
+    return area;
+}
+
+/* A cell that straddles the sections of neighbouring nodes moves with each by its share,
+ * so a node is loaded by the snow of its part of the section, whatever the grid: on the
+ * 5 cm steel mesh (sections overlapping, node spacing 4.2 cm) every node away from the
+ * poles, the anchors and the snow's surface gets the area of its part, counted by brute
+ * force, to 1 % on 2.5 cm and on 1.25 cm cells (whole cells, each given to the node
+ * holding its centre, are up to 45 % off on 2.5 cm cells). Every cell's shares add up to 1
+ * and include the node holding its centre. */
+static void test_contact_shares_are_section_areas(void **state) {
+    (void)state;
+    const double cells[2] = {0.025, 0.0125};
+    for (int g = 0; g < 2; g++) {
+        cJSON *d = load("cases/hard/stiff_net_5cm_mesh.json");
+        set_number(section(d, "simulation"), "cell_m", cells[g]);
+        cJSON *layer = cJSON_GetArrayItem(cJSON_GetObjectItem(section(d, "snowpack"), "layers"), 0);
+        set_number(layer, "grain_diameter_m", 0.001); /* condition (47) for 1.25 cm cells */
+        av_scene s;
+        av_model m;
+        build_model(d, &s, &m);
+        cJSON_Delete(d);
+        av_contact_refresh(&m);
+        int nn = m.net.n_nodes;
+        double *held = calloc((size_t)nn, sizeof(double));
+        assert_non_null(held);
+        for (int c = 0; c < m.n_cells; c++) {
+            int j = m.cell_node[c];
+            if (m.blocked[c] || j < 0) continue;
+            const av_tie *t = &m.tie[c];
+            double sum = 0.0;
+            int has_j = 0;
+            for (int i = 0; i < t->n; i++) {
+                sum += t->w[i];
+                has_j |= t->node[i] == j;
+                held[t->node[i]] += t->w[i] * m.w_e * m.row_h[c % m.n3];
+            }
+            assert_true(t->n >= 1 && has_j && fabs(sum - 1.0) < 1e-12);
+        }
+        double half = 0.5 * s.net.contact_size_m, depth = s.layers[0].thickness_m;
+        int checked = 0, *degree = calloc((size_t)nn, sizeof(int));
+        assert_non_null(degree);
+        for (int w = 0; w < m.net.n_wires; w++)
+            degree[m.net.wire[w][0]]++, degree[m.net.wire[w][1]]++;
+        double worst = 0.0;
+        for (int j = 0; j < nn; j++) {
+            const double *xj = m.x[j];
+            int clear = degree[j] == 6 && !m.net.fixed[j] && xj[2] - 2.0 * half > 0.0 &&
+                        xj[2] + 2.0 * half < depth;
+            for (int k = 0; k < nn && clear; k++) /* no anchor near: its cells are blocked */
+                if (m.net.fixed[k] && fabs(m.x[k][1] - xj[1]) < 4.0 * half &&
+                    fabs(m.x[k][2] - xj[2]) < 4.0 * half)
+                    clear = 0;
+            for (int p = 0; p < s.n_poles && clear; p++) /* nor a pole */
+                if (fabs(s.poles[p].x2_m - xj[1]) < 0.5 * s.poles[p].width_m + 2.0 * half)
+                    clear = 0;
+            if (!clear) continue;
+            double exact = node_area(&m, j, half, depth, 2e-4);
+            worst = fmax(worst, fabs(held[j] - exact) / exact);
+            checked++;
+        }
+        if (!(worst <= 0.01))
+            fprintf(stderr, "cells %g: %d nodes, worst share error %.3g\n", cells[g], checked,
+                    worst);
+        assert_true(checked >= 20);
+        assert_true(worst <= 0.01);
+        free(held);
+        free(degree);
+        av_model_release(&m);
+        av_scene_release(&s);
+    }
 }
 
 /* What a progress hook was told. stop_at: the call that asks the solver to stop (0: none). */
@@ -513,6 +605,7 @@ int main(void) {
         cmocka_unit_test(test_paper_stencil_checkerboard),
         cmocka_unit_test(test_section_edge_distance),
         cmocka_unit_test(test_contact_front_on_node),
+        cmocka_unit_test(test_contact_shares_are_section_areas),
         cmocka_unit_test(test_progress_hook),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
