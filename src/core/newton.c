@@ -37,7 +37,10 @@
 
 #include "model.h"
 
-#define AV_NEWTON_MAX_ITER 200
+/* A net whose wires go taut one after another needs hundreds of Newton steps (each wire
+ * that changes between slack and taut changes the tangent): a 5 cm steel net covering the
+ * whole pack took 522 in one creep step, and 200 sent it to relaxation, which ran out. */
+#define AV_NEWTON_MAX_ITER 1000
 #define AV_NEWTON_LAMBDA0 1e-8
 #define AV_NEWTON_LAMBDA_MAX 1e3
 #define AV_NEWTON_BACKTRACK 12
