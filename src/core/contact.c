@@ -106,9 +106,11 @@ static void tie_cell(const av_model *m, int c, int j, av_tie *t) {
     double half = 0.5 * m->scene->net.contact_size_m, h2 = 0.5 * m->w_e,
            h3 = 0.5 * m->row_h[c % m->n3];
     double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c);
-    int cand[AV_CANDIDATES], nc = 0;
+    /* j first: a cell far wider than the mesh reaches more nodes than are looked at */
+    int cand[AV_CANDIDATES] = {j}, nc = 1;
     for (int k = 0; k < m->net.n_nodes && nc < AV_CANDIDATES; k++)
-        if (fabs(x[k][1] - c2) < half + h2 && fabs(x[k][2] - c3) < half + h3) cand[nc++] = k;
+        if (k != j && fabs(x[k][1] - c2) < half + h2 && fabs(x[k][2] - c3) < half + h3)
+            cand[nc++] = k;
     int node[AV_CANDIDATES], n = 0;
     double area[AV_CANDIDATES], total = 0.0;
     for (int a = 0; a < nc; a++) {
