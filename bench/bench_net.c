@@ -28,7 +28,7 @@ static int run(double mesh_m) {
     s.perimeter = (av_wire_prop){1.6e11, 1.2e-4, 2.0e5};
     av_net net;
     char msg[256];
-    rc = av_net_build(&s, poles, 3, 12.0, &net, msg, sizeof msg);
+    rc = av_net_build(&s, poles, 3, 12.0, 0.0, &net, msg, sizeof msg);
     if (rc != AV_OK) {
         fprintf(stderr, "bench_net: %s\n", msg);
         goto cleanup;

@@ -36,14 +36,27 @@ typedef struct av_net {
 
 /**
  * Build the net of a scene: panels from the "row" layout (poles sorted by x2, at least
- * two) or the explicit list, each cut into the regular subdivision whose edge length is
+ * two; period_m as for av_net_row_panels(), 0 unless the sides are periodic) or the
+ * explicit list, each cut into the regular subdivision whose edge length is
  * at most spec->mesh_m (interior nodes have six neighbours), nodes on shared edges merged,
  * perimeter ropes along panel edges, the bulge x1 = L + sag 27 b1 b2 b3 in each panel.
  * Returns AV_OK, AV_EINPUT (msg says why, e.g. a panel of zero area), or AV_ENOMEM.
  * The caller releases the net with av_net_release() whatever the return.
  */
 int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, double length_m,
-                 av_net *net, char *msg, size_t msg_len);
+                 double period_m, av_net *net, char *msg, size_t msg_len);
+
+/**
+ * The panels of the "row" layout into out (room for 2 n_poles panels; poles sorted by x2,
+ * at least two): around each pole an upright triangle, apex at its head, base on the
+ * ground from half a spacing before to half a spacing after it; between neighbouring pole
+ * heads an inverted triangle, apex on the ground midway. With period_m > 0 (periodic
+ * sides, an endless row) the last pole's neighbour is the first one's image at
+ * x2 + period_m: the end poles use that spacing, and one more inverted triangle joins the
+ * last head to that image, reaching beyond the period (the snow contact wraps it).
+ * Without, the end poles use the spacing to their one neighbour. Returns the count.
+ */
+int av_net_row_panels(const av_pole *poles, int n_poles, double period_m, av_panel *out);
 void av_net_release(av_net *net);
 
 /**

@@ -29,6 +29,13 @@
 
 #define AV_CONTACT_EPS_M 1e-9
 
+/* Where a node at x2 = xn is seen from x2 = at: on periodic sides its image nearest to
+ * it (a periodic row layout reaches beyond the period, av_net_row_panels()). */
+static double seen_from(const av_model *m, double xn, double at) {
+    if (m->scene->sides != AV_SIDES_PERIODIC) return xn;
+    return at + remainder(xn - at, m->scene->width_m);
+}
+
 /* Node whose section holds the point (c2, c3), the nearest where sections overlap; -1 if
  * none. Ties (within a nanometre) go to the node nearer the middle of the snowpack, then
  * the lower one, so that a symmetric design stays symmetric. */
@@ -37,12 +44,12 @@ static int owner_at(const av_model *m, double c2, double c3, const double (*x)[3
     double best = INFINITY;
     int owner = -1;
     for (int j = 0; j < m->net.n_nodes; j++) {
-        double d2 = fabs(x[j][1] - c2), d3 = fabs(x[j][2] - c3);
+        double xj = seen_from(m, x[j][1], c2), d2 = fabs(xj - c2), d3 = fabs(x[j][2] - c3);
         if (d2 > half + AV_CONTACT_EPS_M || d3 > half + AV_CONTACT_EPS_M) continue;
         double d = sqrt(d2 * d2 + d3 * d3);
         int better = d < best - AV_CONTACT_EPS_M;
         if (!better && d <= best + AV_CONTACT_EPS_M) {
-            double cj = fabs(x[j][1] - mid), co = fabs(x[owner][1] - mid);
+            double cj = fabs(xj - mid), co = fabs(seen_from(m, x[owner][1], c2) - mid);
             better = cj < co - AV_CONTACT_EPS_M ||
                      (cj <= co + AV_CONTACT_EPS_M && x[j][2] < x[owner][2] - AV_CONTACT_EPS_M);
         }
@@ -108,14 +115,19 @@ static void tie_cell(const av_model *m, int c, int j, av_tie *t) {
     double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c);
     /* j first: a cell far wider than the mesh reaches more nodes than are looked at */
     int cand[AV_CANDIDATES] = {j}, nc = 1;
-    for (int k = 0; k < m->net.n_nodes && nc < AV_CANDIDATES; k++)
-        if (k != j && fabs(x[k][1] - c2) < half + h2 && fabs(x[k][2] - c3) < half + h3)
+    double cx[AV_CANDIDATES] = {seen_from(m, x[j][1], c2)}; /* their x2 seen from the cell */
+    for (int k = 0; k < m->net.n_nodes && nc < AV_CANDIDATES; k++) {
+        double xk = seen_from(m, x[k][1], c2);
+        if (k != j && fabs(xk - c2) < half + h2 && fabs(x[k][2] - c3) < half + h3) {
+            cx[nc] = xk;
             cand[nc++] = k;
+        }
+    }
     int node[AV_CANDIDATES], n = 0;
     double area[AV_CANDIDATES], total = 0.0;
     for (int a = 0; a < nc; a++) {
         int k = cand[a];
-        double lo2 = fmax(c2 - h2, x[k][1] - half), hi2 = fmin(c2 + h2, x[k][1] + half);
+        double lo2 = fmax(c2 - h2, cx[a] - half), hi2 = fmin(c2 + h2, cx[a] + half);
         double lo3 = fmax(c3 - h3, x[k][2] - half), hi3 = fmin(c3 + h3, x[k][2] + half);
         if (!(hi2 > lo2 && hi3 > lo3)) continue;
         double p[AV_CLIP_MAX][2] = {{lo2, lo3}, {hi2, lo3}, {hi2, hi3}, {lo2, hi3}};
@@ -123,8 +135,8 @@ static void tie_cell(const av_model *m, int c, int j, av_tie *t) {
         for (int b = 0; b < nc && np >= 3; b++) {
             int o = cand[b];
             if (o == k) continue;
-            double d2 = x[o][1] - x[k][1], d3 = x[o][2] - x[k][2];
-            double mid = 0.5 * (d2 * (x[o][1] + x[k][1]) + d3 * (x[o][2] + x[k][2]));
+            double d2 = cx[b] - cx[a], d3 = x[o][2] - x[k][2];
+            double mid = 0.5 * (d2 * (cx[b] + cx[a]) + d3 * (x[o][2] + x[k][2]));
             np = clip(p, np, d2, d3, mid);
         }
         double ak = np >= 3 ? polygon_area((const double(*)[2])p, np) : 0.0;
@@ -193,14 +205,14 @@ static void section_dist(const av_model *m, const av_face *f, double *dist, doub
     if (f->kind == AV_FACE_SIDE) {
         /* the open cell's centre beside the held one's, across a periodic wrap too */
         double xo = xh + (open == f->b ? m->w_e : -m->w_e);
-        free_gap = fabs(xo - m->x[j][1]) - half;
+        free_gap = fabs(xo - seen_from(m, m->x[j][1], xh)) - half;
         centre_gap = m->w_e;
         share = inside(zh, m->row_h[held % m->n3], m->x[j][2], half);
     } else {
         double zo = av_cell_x3(m, open);
         free_gap = fabs(zo - m->x[j][2]) - half;
         centre_gap = fabs(zo - zh);
-        share = inside(xh, m->w_e, m->x[j][1], half);
+        share = inside(xh, m->w_e, seen_from(m, m->x[j][1], xh), half);
     }
     if (!(free_gap > 0.0)) return;
     *dist = av_wall_dist(f->dist0_m, free_gap, centre_gap);
@@ -235,7 +247,10 @@ void av_contact_refresh(av_model *m) {
         int same = j >= 0 && j == m->cell_node[c];
         double front = L + m->u[c], x1 = 0.0;
         if (j >= 0 && !m->net.fixed[j]) {
-            tie_cell(m, c, j, &m->tie[c]);
+            /* a cell in contact stays on the points of the net it met: its shares are those
+             * of that moment (re-shared as the nodes move, its front would jump to another
+             * point of the net, an impulse to the dynamic integrator) */
+            if (!(same && m->contact[c] == AV_CELL_TOUCH)) tie_cell(m, c, j, &m->tie[c]);
             x1 = av_contact_x1(m, c, (const double(*)[3])m->x);
         }
         if (j < 0) {
@@ -244,7 +259,8 @@ void av_contact_refresh(av_model *m) {
             m->blocked[c] = 2;
             m->contact[c] = AV_CELL_TOUCH;
         } else if (same && m->contact[c] == AV_CELL_TOUCH) {
-            /* stays with its nodes: the front closed its gap in the step it met them */
+            /* stays with its nodes: the front closed its gap in the step it met them, and
+             * follows their X1 where the nodes' shares of it changed as they moved */
             m->gap[c] = fmax(0.0, x1 - front);
         } else if (same && m->contact[c] == AV_CELL_PASSED) {
             /* still through the mesh */

@@ -127,6 +127,15 @@ int av_dynamic_init(av_model *m, av_work *w, av_dynamic *dyn) {
         double w2 = w->mass[i] > 0.0 ? w->k[i] / w->mass[i] : 0.0;
         if (w2 > w2max) w2max = w2;
     }
+    /* a cell in contact now may leave its nodes later, and a node its cells: the step must
+     * hold for each of them alone too (m->kcell and m->knode: the bounds just computed) */
+    for (int c = 0; c < m->n_cells; c++)
+        if (!m->blocked[c] && m->cell_mass[c] > 0.0)
+            w2max = fmax(w2max, m->kcell[c] / (scaling * m->cell_mass[c]));
+    for (int j = 0; m->has_net && j < m->net.n_nodes; j++)
+        for (int d = 0; d < 3 && m->net.mass_kg[j] > 0.0; d++)
+            if (m->node_dof[j][d] >= 0)
+                w2max = fmax(w2max, m->knode[j][d] / (scaling * m->net.mass_kg[j]));
     double omega_max = sqrt(w2max > 0.0 ? w2max : 1.0);
     dyn->dt_critical = 2.0 / omega_max;
     dyn->dt = AV_DYN_SAFETY * dyn->dt_critical;

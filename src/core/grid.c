@@ -238,7 +238,9 @@ int av_model_build(av_model *m, const av_scene *s, char *msg, size_t msg_len) {
     if (rc == AV_OK && s->net.present) {
         m->has_net = 1;
         m->on[AV_FX_NET] = m->on[AV_FX_CONTACT] = 1;
-        rc = av_net_build(&s->net, s->poles, s->n_poles, s->length_m, &m->net, msg, msg_len);
+        double period = s->sides == AV_SIDES_PERIODIC ? s->width_m : 0.0;
+        rc =
+            av_net_build(&s->net, s->poles, s->n_poles, s->length_m, period, &m->net, msg, msg_len);
         if (rc == AV_OK) {
             size_t nn = (size_t)m->net.n_nodes;
             m->x = malloc(nn * sizeof *m->x);

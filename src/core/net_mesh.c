@@ -15,7 +15,8 @@
  *   snowpack; the row layout never overlaps).
  * - Row layout: a pole's head is the point (x2, height) (its width is the snow contact's
  *   business, not the net's); the end poles' upright triangles reach half a spacing
- *   beyond them, so the design must leave that room inside the snowpack's width.
+ *   beyond them, so the design must leave that room inside the snowpack's width, unless
+ *   the sides are periodic: then the row closes on the first pole's image.
  * - Node numbering: the distinct panel vertices first (the fixed nodes), then the nodes
  *   inside each distinct edge, then each panel's interior nodes.
  */
@@ -66,22 +67,23 @@ static double dist(const double a[2], const double b[2]) {
     return hypot(a[0] - b[0], a[1] - b[1]);
 }
 
-/* The row layout (API.md "structure.net"): upright triangle around each pole, inverted
- * triangle between neighbouring pole heads. Writes 2 n_poles - 1 panels. */
-static void row_panels(const av_pole *poles, int n_poles, av_panel *out) {
-    int k = 0;
+int av_net_row_panels(const av_pole *poles, int n_poles, double period_m, av_panel *out) {
+    int k = 0, periodic = period_m > 0.0;
+    double wrap = periodic ? poles[0].x2_m + period_m - poles[n_poles - 1].x2_m : 0.0;
     for (int p = 0; p < n_poles; p++) {
         double x = poles[p].x2_m, h = poles[p].height_m;
-        double before = p > 0 ? x - poles[p - 1].x2_m : poles[1].x2_m - x;
-        double after = p < n_poles - 1 ? poles[p + 1].x2_m - x : before;
+        double before = p > 0 ? x - poles[p - 1].x2_m : periodic ? wrap : poles[1].x2_m - x;
+        double after = p < n_poles - 1 ? poles[p + 1].x2_m - x : periodic ? wrap : before;
         av_panel up = {{{x, h}, {x - 0.5 * before, 0.0}, {x + 0.5 * after, 0.0}}};
         out[k++] = up;
-        if (p < n_poles - 1) {
-            const av_pole *q = &poles[p + 1];
-            av_panel down = {{{x, h}, {q->x2_m, q->height_m}, {0.5 * (x + q->x2_m), 0.0}}};
+        if (p < n_poles - 1 || periodic) {
+            double xq = p < n_poles - 1 ? poles[p + 1].x2_m : poles[0].x2_m + period_m;
+            double hq = p < n_poles - 1 ? poles[p + 1].height_m : poles[0].height_m;
+            av_panel down = {{{x, h}, {xq, hq}, {0.5 * (x + xq), 0.0}}};
             out[k++] = down;
         }
     }
+    return k;
 }
 
 static int find_vertex(builder *b, const double v[2]) {
@@ -273,7 +275,7 @@ static int check_spec(const av_net_spec *spec, int n_poles, char *msg, size_t ms
 }
 
 int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, double length_m,
-                 av_net *net, char *msg, size_t msg_len) {
+                 double period_m, av_net *net, char *msg, size_t msg_len) {
     int rc = AV_OK;
     builder b;
     memset(&b, 0, sizeof b);
@@ -287,7 +289,7 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
         return AV_EINPUT;
     }
 
-    int np = spec->layout_row ? 2 * n_poles - 1 : spec->n_panels;
+    int np = spec->layout_row ? 2 * n_poles : spec->n_panels;
     net->panels = malloc((size_t)np * sizeof *net->panels);
     if (!net->panels) return AV_ENOMEM;
     net->n_panels = np;
@@ -301,7 +303,7 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
                     p);
                 return AV_EINPUT;
             }
-        row_panels(poles, n_poles, net->panels);
+        np = net->n_panels = av_net_row_panels(poles, n_poles, period_m, net->panels);
     } else {
         memcpy(net->panels, spec->panels, (size_t)np * sizeof *net->panels);
     }

@@ -30,6 +30,7 @@
 #include <string.h>
 
 #include "avanet/cells.h"
+#include "avanet/net.h"
 #include "design_internal.h"
 
 /*
@@ -431,30 +432,15 @@ static void parse_simulation(const cJSON *root, av_scene *s, av_errors *e, parse
     ps->sim_ok = 1;
 }
 
-/* The panels of the row layout (DESIGN.md section 4): between neighbouring pole heads an
- * inverted triangle with its apex on the ground midway; around each pole an upright
- * triangle, apex at the head, base on the ground from half a spacing before to half a
- * spacing after it (the end poles use the spacing to their one neighbour). *n gets
- * 2 n_poles - 1 panels; returns a new array or NULL (n_poles < 2 or ENOMEM). */
-av_panel *av_design_row_panels(const av_pole *poles, int n_poles, int *n) {
+/* The panels of the row layout (av_net_row_panels(), periodic when the sides are): a new
+ * array, its count in *n; NULL when n_poles < 2 or memory ran out. */
+av_panel *av_design_row_panels(const av_scene *s, int *n) {
     *n = 0;
-    if (n_poles < 2) return NULL;
-    av_panel *p = calloc((size_t)(2 * n_poles - 1), sizeof *p);
+    if (s->n_poles < 2) return NULL;
+    av_panel *p = calloc((size_t)(2 * s->n_poles), sizeof *p);
     if (!p) return NULL;
-    int k = 0;
-    for (int i = 0; i < n_poles; i++) {
-        double x = poles[i].x2_m, h = poles[i].height_m;
-        double before = i > 0 ? x - poles[i - 1].x2_m : poles[1].x2_m - x;
-        double after = i + 1 < n_poles ? poles[i + 1].x2_m - x : x - poles[i - 1].x2_m;
-        av_panel up = {{{x - before / 2, 0}, {x + after / 2, 0}, {x, h}}};
-        p[k++] = up;
-        if (i + 1 < n_poles) {
-            double x_next = poles[i + 1].x2_m;
-            av_panel down = {{{x, h}, {x_next, poles[i + 1].height_m}, {(x + x_next) / 2, 0}}};
-            p[k++] = down;
-        }
-    }
-    *n = k;
+    *n = av_net_row_panels(s->poles, s->n_poles, s->sides == AV_SIDES_PERIODIC ? s->width_m : 0.0,
+                           p);
     return p;
 }
 
@@ -478,7 +464,7 @@ double av_design_net_nodes(const av_scene *s) {
     const av_panel *panels = s->net.panels;
     av_panel *row = NULL;
     if (s->net.layout_row) {
-        row = av_design_row_panels(s->poles, s->n_poles, &n);
+        row = av_design_row_panels(s, &n);
         panels = row;
     }
     double nodes = 0;
@@ -523,13 +509,15 @@ static void check_net(const av_scene *s, av_errors *e, const parse_state *ps) {
             return;
         }
         int n = 0;
-        av_panel *row = av_design_row_panels(s->poles, s->n_poles, &n);
+        av_panel *row = av_design_row_panels(s, &n);
         if (!row) {
             av_errors_add(e, "", "out of memory while checking the net");
             return;
         }
-        double left = row[0].v[0][0], right = row[n - 1].v[1][0];
+        /* vertices: head, then the base's ends; on periodic sides the row wraps instead */
+        double left = row[0].v[1][0], right = row[n - 1].v[2][0];
         free(row);
+        if (s->sides == AV_SIDES_PERIODIC) left = 0.0, right = s->width_m;
         if (left < -slack) {
             char path[AV_PATH_MAX];
             av_path_index(path, "/structure/poles", ps->pole_index[0]);

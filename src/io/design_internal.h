@@ -17,7 +17,7 @@ extern const char *const av_integrator_names[];
 extern const char *const av_stencil_names[];
 
 /** The panels of the "row" layout (2 n_poles - 1 of them in *n); free() the array. */
-av_panel *av_design_row_panels(const av_pole *poles, int n_poles, int *n);
+av_panel *av_design_row_panels(const av_scene *s, int *n);
 
 /** Upper estimate of the number of net nodes of a scene (0 without a net). */
 double av_design_net_nodes(const av_scene *s);

@@ -249,7 +249,7 @@ static void test_foppl_hencky_generated_panel(void **state) {
     s.perimeter = s.wire;
     av_net net;
     char msg[256];
-    assert_int_equal(av_net_build(&s, NULL, 0, 0.0, &net, msg, sizeof msg), AV_OK);
+    assert_int_equal(av_net_build(&s, NULL, 0, 0.0, 0.0, &net, msg, sizeof msg), AV_OK);
     assert_int_equal(net.n_nodes, (n_div + 1) * (n_div + 2) / 2);
     int centre = -1;
     for (int k = 0; k < net.n_nodes; k++) {
@@ -373,7 +373,7 @@ static void test_force_balance_row_net(void **state) {
     const double psi = 30.0 * PI / 180.0, p1 = 500.0; /* snow-like push per free node */
     av_net net;
     char msg[256];
-    assert_int_equal(av_net_build(&s, poles, 3, 12.0, &net, msg, sizeof msg), AV_OK);
+    assert_int_equal(av_net_build(&s, poles, 3, 12.0, 0.0, &net, msg, sizeof msg), AV_OK);
     int n = net.n_nodes;
     double(*load)[3] = calloc((size_t)n, sizeof *load);
     double(*f)[3] = malloc((size_t)n * sizeof *f);

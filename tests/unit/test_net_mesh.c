@@ -64,7 +64,7 @@ static void assert_nodes_apart(const av_net *net, double d_m) {
 static void build_row_of_two(av_net_spec *s, av_net *net) {
     av_pole poles[2] = {{1.0, 0.2, 2.0}, {4.0, 0.2, 2.5}};
     s->layout_row = 1;
-    assert_int_equal(av_net_build(s, poles, 2, 5.0, net, NULL, 0), AV_OK);
+    assert_int_equal(av_net_build(s, poles, 2, 5.0, 0.0, net, NULL, 0), AV_OK);
 }
 
 static void test_single_panel_counts(void **state) {
@@ -78,7 +78,7 @@ static void test_single_panel_counts(void **state) {
         s.panels = &tri;
         av_net net;
         char msg[256];
-        assert_int_equal(av_net_build(&s, NULL, 0, 10.0, &net, msg, sizeof msg), AV_OK);
+        assert_int_equal(av_net_build(&s, NULL, 0, 10.0, 0.0, &net, msg, sizeof msg), AV_OK);
         int n = (int)ceil(longest / meshes[m]);
         assert_int_equal(net.n_nodes, (n + 1) * (n + 2) / 2);
         assert_int_equal(net.n_wires, 3 * n * (n + 1) / 2);
@@ -119,7 +119,7 @@ static void test_bulge(void **state) {
     s.n_panels = 1;
     s.panels = &tri;
     av_net net;
-    assert_int_equal(av_net_build(&s, NULL, 0, 20.0, &net, NULL, 0), AV_OK);
+    assert_int_equal(av_net_build(&s, NULL, 0, 20.0, 0.0, &net, NULL, 0), AV_OK);
     assert_int_equal(net.n_nodes, 55);
     double c2 = 1.5, c3 = 2.5 / 3;
     int found = 0, interior = 0;
@@ -164,7 +164,7 @@ static void test_row_of_three_poles_merges_shared_edges(void **state) {
     s.layout_row = 1;
     av_net net;
     char msg[256];
-    assert_int_equal(av_net_build(&s, poles, 3, 12.0, &net, msg, sizeof msg), AV_OK);
+    assert_int_equal(av_net_build(&s, poles, 3, 12.0, 0.0, &net, msg, sizeof msg), AV_OK);
     assert_int_equal(net.n_panels, 5);
     /* every panel has edges 4 and sqrt(2^2 + 2.5^2): N = 8; four edges are shared */
     const int n = 8;
@@ -218,6 +218,40 @@ static void test_row_of_three_poles_merges_shared_edges(void **state) {
     av_net_release(&net);
 }
 
+/* On periodic sides the row is endless: the last pole's neighbour is the first one's image
+ * one period on. Poles at 1, 4 and 8 m in a 10 m period: the end poles' upright triangles
+ * take the 3 m spacing across the seam (bases from -0.5 m and to 9.5 m), and a fourth
+ * inverted triangle joins the last head to the image of the first at 11 m, its apex on
+ * the ground at 9.5 m; the panels' areas then add up to the period times the heads'
+ * height, the band the row covers. */
+static void test_periodic_row_closes_on_the_first_pole(void **state) {
+    (void)state;
+    av_pole poles[3] = {{1.0, 0.15, 2.0}, {4.0, 0.15, 2.0}, {8.0, 0.15, 2.0}};
+    av_panel p[6];
+    assert_int_equal(av_net_row_panels(poles, 3, 0.0, p), 5);
+    assert_int_equal(av_net_row_panels(poles, 3, 10.0, p), 6);
+    const double up0[3][2] = {{1, 2}, {-0.5, 0}, {2.5, 0}}, up2[3][2] = {{8, 2}, {6, 0}, {9.5, 0}};
+    const double seam[3][2] = {{8, 2}, {11, 2}, {9.5, 0}};
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 2; c++) {
+            assert_true(fabs(p[0].v[k][c] - up0[k][c]) < 1e-12);
+            assert_true(fabs(p[4].v[k][c] - up2[k][c]) < 1e-12);
+            assert_true(fabs(p[5].v[k][c] - seam[k][c]) < 1e-12);
+        }
+    double area = 0.0;
+    for (int i = 0; i < 6; i++)
+        area += 0.5 * fabs((p[i].v[1][0] - p[i].v[0][0]) * (p[i].v[2][1] - p[i].v[0][1]) -
+                           (p[i].v[2][0] - p[i].v[0][0]) * (p[i].v[1][1] - p[i].v[0][1]));
+    assert_true(fabs(area - 10.0 * 2.0) < 1e-12);
+    /* the net builds from them: six panels, no T-junction */
+    av_net_spec spec = spec_of(0.5, 0.3);
+    av_net net;
+    spec.layout_row = 1;
+    assert_int_equal(av_net_build(&spec, poles, 3, 12.0, 10.0, &net, NULL, 0), AV_OK);
+    assert_int_equal(net.n_panels, 6);
+    av_net_release(&net);
+}
+
 static void test_node_masses(void **state) {
     (void)state;
     av_net_spec s = spec_of(0.4, 0.2);
@@ -265,7 +299,7 @@ static void test_joined_panels_share_divisions(void **state) {
 static void expect_refusal(av_net_spec *s, const av_pole *poles, int n_poles, const char *why) {
     av_net net;
     char msg[256];
-    assert_int_equal(av_net_build(s, poles, n_poles, 10.0, &net, msg, sizeof msg), AV_EINPUT);
+    assert_int_equal(av_net_build(s, poles, n_poles, 10.0, 0.0, &net, msg, sizeof msg), AV_EINPUT);
     if (!strstr(msg, why)) fail_msg("message \"%s\" does not say \"%s\"", msg, why);
     av_net_release(&net);
 }
@@ -311,6 +345,7 @@ int main(void) {
         cmocka_unit_test(test_single_panel_counts),
         cmocka_unit_test(test_bulge),
         cmocka_unit_test(test_row_of_three_poles_merges_shared_edges),
+        cmocka_unit_test(test_periodic_row_closes_on_the_first_pole),
         cmocka_unit_test(test_node_masses),
         cmocka_unit_test(test_joined_panels_share_divisions),
         cmocka_unit_test(test_impossible_geometry),

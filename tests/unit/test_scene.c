@@ -510,8 +510,10 @@ static void test_contact_shares_are_section_areas(void **state) {
         double worst = 0.0;
         for (int j = 0; j < nn; j++) {
             const double *xj = m.x[j];
+            /* and clear of the period's ends, where the brute force would need the images */
             int clear = degree[j] == 6 && !m.net.fixed[j] && xj[2] - 2.0 * half > 0.0 &&
-                        xj[2] + 2.0 * half < depth;
+                        xj[2] + 2.0 * half < depth && xj[1] - 2.0 * half > 0.0 &&
+                        xj[1] + 2.0 * half < s.width_m;
             for (int k = 0; k < nn && clear; k++) /* no anchor near: its cells are blocked */
                 if (m.net.fixed[k] && fabs(m.x[k][1] - xj[1]) < 4.0 * half &&
                     fabs(m.x[k][2] - xj[2]) < 4.0 * half)
@@ -534,6 +536,30 @@ static void test_contact_shares_are_section_areas(void **state) {
         av_model_release(&m);
         av_scene_release(&s);
     }
+}
+
+/* On periodic sides the row layout is an endless row: with sections as wide as the 5 cm
+ * mesh every cell of the pack (0.4 m, below the 0.5 m heads) is under a node, across the
+ * seam too, where the row closes on the first pole's image. A gap there would let the
+ * snow flow past the net (a fifth of the cells did before the row closed). */
+static void test_periodic_row_holds_the_whole_pack(void **state) {
+    (void)state;
+    av_scene s;
+    av_model m;
+    build_model_at("cases/hard/stiff_net_5cm_mesh.json", 0.05, &s, &m);
+    av_contact_refresh(&m);
+    int under = 0, free_cells = 0;
+    for (int c = 0; c < m.n_cells; c++) {
+        if (m.blocked[c] == 1) continue; /* upstream of a pole */
+        if (m.cell_node[c] >= 0)
+            under++;
+        else
+            free_cells++;
+    }
+    assert_true(under > 0);
+    assert_int_equal(free_cells, 0);
+    av_model_release(&m);
+    av_scene_release(&s);
 }
 
 /* What a progress hook was told. stop_at: the call that asks the solver to stop (0: none). */
@@ -606,6 +632,7 @@ int main(void) {
         cmocka_unit_test(test_section_edge_distance),
         cmocka_unit_test(test_contact_front_on_node),
         cmocka_unit_test(test_contact_shares_are_section_areas),
+        cmocka_unit_test(test_periodic_row_holds_the_whole_pack),
         cmocka_unit_test(test_progress_hook),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
