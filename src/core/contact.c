@@ -259,8 +259,8 @@ void av_contact_refresh(av_model *m) {
             m->blocked[c] = 2;
             m->contact[c] = AV_CELL_TOUCH;
         } else if (same && m->contact[c] == AV_CELL_TOUCH) {
-            /* stays with its nodes: the front closed its gap in the step it met them, and
-             * follows their X1 where the nodes' shares of it changed as they moved */
+            /* stays with its nodes (and its shares of them): the front closed its gap in
+             * the step it met them */
             m->gap[c] = fmax(0.0, x1 - front);
         } else if (same && m->contact[c] == AV_CELL_PASSED) {
             /* still through the mesh */

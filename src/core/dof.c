@@ -48,16 +48,26 @@ int av_cell_dofs(const av_model *m, int c, int dof[AV_TIE_MAX], double w[AV_TIE_
     return t->n;
 }
 
-void av_dof_scatter(av_model *m, const double *x) {
+void av_cell_spread(const av_model *m, int c, double value, double *v) {
     int dof[AV_TIE_MAX];
     double w[AV_TIE_MAX];
-    for (int c = 0; c < m->n_cells; c++) {
-        int n = av_cell_dofs(m, c, dof, w);
-        double du = n > 0 && tied(m, c) ? m->gap[c] : 0.0;
-        for (int i = 0; i < n; i++)
-            du += w[i] * x[dof[i]];
-        m->du[c] = du;
-    }
+    int n = av_cell_dofs(m, c, dof, w);
+    for (int i = 0; i < n; i++)
+        v[dof[i]] += w[i] * value;
+}
+
+double av_cell_gather(const av_model *m, int c, const double *v, double start) {
+    int dof[AV_TIE_MAX];
+    double w[AV_TIE_MAX];
+    int n = av_cell_dofs(m, c, dof, w);
+    for (int i = 0; i < n; i++)
+        start += w[i] * v[dof[i]];
+    return start;
+}
+
+void av_dof_scatter(av_model *m, const double *x) {
+    for (int c = 0; c < m->n_cells; c++)
+        m->du[c] = av_cell_gather(m, c, x, tied(m, c) ? m->gap[c] : 0.0);
     if (!m->has_net) return;
     for (int j = 0; j < m->net.n_nodes; j++)
         for (int k = 0; k < 3; k++) {
@@ -103,13 +113,8 @@ int av_dof_residual(av_model *m, const double *x, double *r, double *cell_f) {
     av_dof_scatter(m, x);
     av_model_forces(m, cell_f);
     memset(r, 0, sizeof(double) * (size_t)m->n_dof);
-    int dof[AV_TIE_MAX];
-    double w[AV_TIE_MAX];
-    for (int c = 0; c < m->n_cells; c++) {
-        int n = av_cell_dofs(m, c, dof, w);
-        for (int i = 0; i < n; i++)
-            r[dof[i]] += w[i] * cell_f[c];
-    }
+    for (int c = 0; c < m->n_cells; c++)
+        av_cell_spread(m, c, cell_f[c], r);
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)
             for (int k = 0; k < 3; k++)
@@ -135,13 +140,8 @@ void av_dof_stiffness(av_model *m, const double *x, double *k) {
         kc[fc->a] += fc->area_m2 * fabs(t[1][1]) / (2.0 * fc->dist_m);
     }
     /* a tied cell's row bound w_i sum_k w_k kc = w_i kc on each of its nodes */
-    int dof[AV_TIE_MAX];
-    double w[AV_TIE_MAX];
-    for (int c = 0; c < nc; c++) {
-        int n = av_cell_dofs(m, c, dof, w);
-        for (int i = 0; i < n; i++)
-            k[dof[i]] += w[i] * kc[c];
-    }
+    for (int c = 0; c < nc; c++)
+        av_cell_spread(m, c, kc[c], k);
     if (m->has_net) {
         double(*kn)[3] = m->knode;
         trial_positions(m);

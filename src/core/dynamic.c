@@ -49,13 +49,8 @@ static double scene_steps(const av_scene *s, double dt) {
 /* Mass of every unknown: the entities that share it, scaled. */
 static void dof_masses(const av_model *m, const av_dynamic *dyn, double *mass) {
     memset(mass, 0, sizeof(double) * (size_t)m->n_dof);
-    int dof[AV_TIE_MAX];
-    double w[AV_TIE_MAX];
-    for (int c = 0; c < m->n_cells; c++) { /* a tied cell lumped on its nodes by share */
-        int n = av_cell_dofs(m, c, dof, w);
-        for (int i = 0; i < n; i++)
-            mass[dof[i]] += w[i] * m->cell_mass[c];
-    }
+    for (int c = 0; c < m->n_cells; c++) /* a tied cell lumped on its nodes by share */
+        av_cell_spread(m, c, m->cell_mass[c], mass);
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)
             for (int k = 0; k < 3; k++)
@@ -72,7 +67,7 @@ static void dof_velocities(const av_model *m, const av_dynamic *dyn, const doubl
     memset(v, 0, sizeof(double) * (size_t)m->n_dof);
     int dof[AV_TIE_MAX];
     double w[AV_TIE_MAX];
-    for (int c = 0; c < m->n_cells; c++) {
+    for (int c = 0; c < m->n_cells; c++) { /* each cell's momentum onto its unknowns, by share */
         int n = av_cell_dofs(m, c, dof, w);
         for (int i = 0; i < n; i++)
             v[dof[i]] += w[i] * dyn->mass_scaling * m->cell_mass[c] * dyn->vcell[c];
@@ -88,19 +83,9 @@ static void dof_velocities(const av_model *m, const av_dynamic *dyn, const doubl
         v[i] = mass[i] > 0.0 ? v[i] / mass[i] : 0.0;
 }
 
-/* The velocity of a cell: of its unknowns by their weights. */
-static double cell_value(const av_model *m, int c, const double *v) {
-    int dof[AV_TIE_MAX];
-    double w[AV_TIE_MAX], sum = 0.0;
-    int n = av_cell_dofs(m, c, dof, w);
-    for (int i = 0; i < n; i++)
-        sum += w[i] * v[dof[i]];
-    return sum;
-}
-
 static void entity_velocities(const av_model *m, av_dynamic *dyn, const double *v) {
     for (int c = 0; c < m->n_cells; c++)
-        dyn->vcell[c] = cell_value(m, c, v);
+        dyn->vcell[c] = av_cell_gather(m, c, v, 0.0);
     if (!m->has_net) return;
     for (int j = 0; j < m->net.n_nodes; j++)
         for (int k = 0; k < 3; k++)

@@ -198,6 +198,11 @@ int av_dof_number(av_model *m);
 /* The unknowns cell c moves with along k1 and their weights (its own with weight 1, or its
  * nodes' k1 unknowns by their shares); returns how many, 0 when it is blocked. */
 int av_cell_dofs(const av_model *m, int c, int dof[AV_TIE_MAX], double w[AV_TIE_MAX]);
+/* v[d] += w value over the unknowns d cell c moves with (a force, stiffness, mass or
+ * momentum of the cell onto them). */
+void av_cell_spread(const av_model *m, int c, double value, double *v);
+/* start + sum of w v[d] over the unknowns d cell c moves with (its value from theirs). */
+double av_cell_gather(const av_model *m, int c, const double *v, double start);
 void av_dof_scatter(av_model *m, const double *x);
 void av_dof_gather(const av_model *m, double *x);
 void av_model_forces(av_model *m, double *cell_f);
