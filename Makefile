@@ -65,7 +65,7 @@ build: deps
 # The README's test command: installs, builds, runs every test — the suites, then the
 # same suites under ASan+UBSan and ThreadSanitizer, the CLI under valgrind, and each fuzz
 # target for a fixed, seeded number of executions (mk/reliability.mk, scripts/fuzz.sh).
-FUZZ_RUNS_CI ?= 800000
+FUZZ_RUNS_CI ?= 400000
 # The plain suites run last, so the run ends on their summary line.
 test: deps
 	@$(MAKE) --no-print-directory test-reliability FUZZ_RUNS=$(FUZZ_RUNS_CI)

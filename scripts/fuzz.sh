@@ -34,6 +34,7 @@ for t in "$@"; do
     else
         limit="-max_total_time=$seconds"
     fi
+    t0=$(date +%s)
     # shellcheck disable=SC2086
     "$bin" $limit -max_len=65536 -timeout=30 -rss_limit_mb=2048 \
         -print_final_stats=1 -artifact_prefix="$art" "$work" "$corpus" \
@@ -46,7 +47,7 @@ for t in "$@"; do
         echo "fuzz $t: FAILED (artifacts in $art)"
         status=1
     else
-        echo "fuzz $t: clean ($(echo $limit | sed 's/-max_total_time=\([0-9]*\)/\1 s/'))"
+        echo "fuzz $t: clean ($(echo $limit | sed 's/-max_total_time=\([0-9]*\)/\1 s/')) in $(($(date +%s) - t0)) s"
     fi
 done
 exit $status

@@ -1,7 +1,9 @@
 #!/bin/sh
 # Run the test suites under one sanitizer (make test-sanitize, mk/reliability.mk).
 # Usage: scripts/sanitize.sh asan|tsan|valgrind BUILD_DIR
-#   asan      the unit binaries and the integration suite, built with ASan+UBSan
+#   asan      the unit binaries and the integration suite, built with ASan+UBSan; the
+#             property test on 50 of its 200 designs and the hard cases without their
+#             refinement runs (the same code on finer grids; the plain run checks them all)
 #   tsan      the integration suite (the daemon's threads), built with TSan
 #   valgrind  `avanet run` on two reference cases under memcheck (a plain build)
 # Sanitizer reports go to files in BUILD_DIR/san-reports (a daemon's stderr is a test's
@@ -19,14 +21,14 @@ t0=$(date +%s)
 
 integration() {
     AVANET_BIN="$root/$build/avanet" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
-        tests/integration || status=1
+        --durations=5 tests/integration || status=1
 }
 
 case "$mode" in
 asan)
     export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:strict_string_checks=1:fast_unwind_on_malloc=0"
     export UBSAN_OPTIONS="log_path=$reports/ubsan:print_stacktrace=1:halt_on_error=1"
-    sh tests/run.sh "$build" unit || status=1
+    AVANET_PROPERTY_DESIGNS=50 AVANET_HARD_REFINE=0 sh tests/run.sh "$build" unit || status=1
     integration
     ;;
 tsan)

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Run every test: the cmocka unit suites, then the integration and browser suites.
 # Usage: tests/run.sh BUILD_DIR [unit|integration]. Exits non-zero on any failure and
-# ends with one line "tests: N passed, M failed".
+# ends with one line "tests: N passed, M failed". Each suite's output ends with the seconds
+# it took ("-- 12 s"), so a slow CI log shows where its time went.
 BUILD=${1:-build}
 ONLY=${2:-all}
 passed=0
@@ -17,9 +18,11 @@ if [ "$ONLY" = all ] || [ "$ONLY" = unit ]; then
     for t in "$BUILD"/tests/test_*; do
         [ -x "$t" ] || continue
         echo "== $(basename "$t")"
+        t0=$(date +%s)
         "$t" >"$log" 2>&1
         rc=$?
         cat "$log"
+        echo "-- $(($(date +%s) - t0)) s"
         p=$(count 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p')
         f=$(count 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p')
         passed=$((passed + ${p:-0}))
@@ -31,10 +34,12 @@ fi
 if [ "$ONLY" = all ] || [ "$ONLY" = integration ]; then
     if ls tests/integration/test_*.py >/dev/null 2>&1; then
         echo "== integration (pytest)"
+        t0=$(date +%s)
         AVANET_BIN="$PWD/$BUILD/avanet" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
-            tests/integration >"$log" 2>&1
+            --durations=5 tests/integration >"$log" 2>&1
         rc=$?
         cat "$log"
+        echo "-- $(($(date +%s) - t0)) s"
         p=$(sed -n 's/.* \([0-9][0-9]*\) passed.*/\1/p; s/^\([0-9][0-9]*\) passed.*/\1/p' "$log" | tail -n 1)
         f=$(sed -n 's/.* \([0-9][0-9]*\) failed.*/\1/p; s/^\([0-9][0-9]*\) failed.*/\1/p' "$log" | tail -n 1)
         e=$(sed -n 's/.* \([0-9][0-9]*\) error.*/\1/p' "$log" | tail -n 1)
@@ -45,9 +50,11 @@ if [ "$ONLY" = all ] || [ "$ONLY" = integration ]; then
     for t in tests/browser/*.test.mjs; do
         [ -f "$t" ] || continue
         echo "== browser suite (node --test)"
+        t0=$(date +%s)
         sh tests/browser/run.sh "$BUILD" >"$log" 2>&1
         rc=$?
         cat "$log"
+        echo "-- $(($(date +%s) - t0)) s"
         p=$(sed -n 's/^# pass \([0-9]*\)/\1/p' "$log" | tail -n 1)
         f=$(sed -n 's/^# fail \([0-9]*\)/\1/p' "$log" | tail -n 1)
         passed=$((passed + ${p:-0}))

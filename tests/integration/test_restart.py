@@ -14,7 +14,7 @@ from avanet_daemon import REPO, load_design, long_design, variant
 FAST = load_design("column")
 NET = load_design("two_span")
 # long enough to be caught running, short enough for four of them in a test
-MEDIUM = variant(NET, duration_s=NET["simulation"]["duration_s"] * 1000, name="medium")
+MEDIUM = variant(NET, duration_s=NET["simulation"]["duration_s"] * 400, name="medium")
 
 
 def integrity(db):

@@ -15,6 +15,9 @@
  *                    text says why): every other check runs, the test is reported skipped.
  * Every case: finite numbers everywhere, a documented status with a message unless ok,
  * and for ok cases no iteration cap, global balance within 1e-6.
+ * AVANET_HARD_REFINE=0 leaves the refinement check out: the sanitizer run sets it, since
+ * the halved scenes go through the same code as the cases themselves (the plain run
+ * checks them).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -146,7 +149,8 @@ static void set_number(cJSON *obj, const char *key, double v) {
 static void check_refinement(const char *name, const cJSON *exp, const av_scene *s,
                              const av_result *r) {
     int halve_dt = refines(exp, "time_step"), halve_cell = refines(exp, "cell");
-    if (!halve_dt && !halve_cell) return;
+    const char *wanted = getenv("AVANET_HARD_REFINE");
+    if ((!halve_dt && !halve_cell) || (wanted && !strcmp(wanted, "0"))) return;
     cJSON *d = load_case(name);
     cJSON *sim = cJSON_GetObjectItemCaseSensitive(d, "simulation");
     if (halve_dt) set_number(sim, "time_step_s", 0.5 * s->time_step_s);

@@ -11,7 +11,9 @@
  * A crash prints the same from a signal handler before the process dies.
  * AVANET_PROPERTY_VERBOSE=1 prints the status and solve time of every design, and the
  * designs that take longer than a second; AVANET_PROPERTY_PRINT=<seed> prints the design of
- * a seed (for build/avanet run) and exits.
+ * a seed (for build/avanet run) and exits. AVANET_PROPERTY_DESIGNS=<n> runs seeds 1..n
+ * instead of the 200 of `make test` (the sanitizer run takes 50: it looks for memory
+ * errors in code paths the first designs already go through; the plain run takes all).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -267,8 +269,11 @@ static const char *check_design(const cJSON *d, int *status) {
 static void test_random_designs(void **state) {
     (void)state;
     uint64_t seeds[N_FIXED_SEEDS + 1];
-    int n = 0;
-    for (int i = 0; i < N_FIXED_SEEDS; i++)
+    int n = 0, designs = N_FIXED_SEEDS;
+    const char *count = getenv("AVANET_PROPERTY_DESIGNS");
+    if (count && *count) designs = (int)strtol(count, NULL, 10);
+    if (designs < 1 || designs > N_FIXED_SEEDS) designs = N_FIXED_SEEDS;
+    for (int i = 0; i < designs; i++)
         seeds[n++] = (uint64_t)(i + 1);
     const char *env = getenv("AVANET_SEED");
     int verbose = getenv("AVANET_PROPERTY_VERBOSE") != NULL;
@@ -310,7 +315,7 @@ static void test_random_designs(void **state) {
     signal(SIGABRT, old_abrt);
     fprintf(stderr, "property: %d designs, %d ok, %d unstable, %d failed, %d broke an invariant\n",
             n, by_status[0], by_status[1], by_status[2], failures);
-    assert_true(n >= N_FIXED_SEEDS);
+    assert_true(n >= designs);
     assert_int_equal(failures, 0);
 }
 
