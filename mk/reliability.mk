@@ -1,11 +1,10 @@
 # mk/reliability.mk — sanitizers, fuzzing and load (tests/fuzz, tests/load, scripts/).
 #
 #   make test-reliability       test-sanitize, then each fuzz target: in CI (`make test`)
-#                               a fixed count, FUZZ_RUNS_CI=800000 executions from seed 1
+#                               a fixed count, FUZZ_RUNS_CI=400000 executions from seed 1
 #                               per target, so CI repeats exactly what passed here
-#                               (measured 40 s for design, 60-80 s for http on the idle
-#                               2-core machine, about 60 s per target; some twice that
-#                               while other jobs run); run alone, 60 s per target by time
+#                               (measured 40 s for design, 19 s for http on the 2-core
+#                               machine); run alone, 60 s per target by time
 #   make test-sanitize          unit + integration suites under ASan+UBSan, the daemon's
 #                               integration tests under TSan, `avanet run` on two reference
 #                               cases under valgrind

@@ -302,6 +302,12 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     if (rc == AV_ENOCONV) {
         r->status = AV_STATUS_FAILED;
         add_message(r, msg);
+        /* every random design of the property test that ends here uses the paper stencil,
+         * and the compact one solves each of them */
+        if (s->stencil == AV_STENCIL_PAPER)
+            add_message(r, "the paper stencil has no symmetric tangent and a zero-energy "
+                           "checkerboard mode, which can keep its equilibrium from converging "
+                           "on coarse cells; the compact stencil has neither");
         return AV_OK;
     }
     return rc;

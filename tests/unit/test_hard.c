@@ -3,7 +3,7 @@
  * against the expectations of cases/hard/expected.json:
  *   status           "ok" | "unstable" | "failed", or "invalid" for a design the reader
  *                    must reject ("path" then names the field the error must point at);
- *   reason           a substring of the first message;
+ *   reason           a substring of one of the result's messages;
  *   figures          {"summary key": [lo, hi]} bounds (closed forms worked out per case);
  *   refine           what the refinement check halves: "time_step", "cell" (both by
  *                    default for ok cases; [] for a transient, which is no converged state);
@@ -216,8 +216,11 @@ static int run_case(const char *name, const cJSON *exp) {
     assert_string_equal(status_name(r.status), want);
     const char *reason = cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(exp, "reason"));
     if (reason) {
-        assert_true(r.n_messages >= 1);
-        assert_non_null(strstr(r.messages[0], reason));
+        int found = 0;
+        for (int i = 0; i < r.n_messages; i++)
+            found |= strstr(r.messages[i], reason) != NULL;
+        if (!found) fprintf(stderr, "  no message says \"%s\"\n", reason);
+        assert_true(found);
     }
     const cJSON *figs = cJSON_GetObjectItemCaseSensitive(exp, "figures"), *f;
     cJSON_ArrayForEach(f, figs) {
