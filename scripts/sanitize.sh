@@ -7,8 +7,11 @@
 #   tsan      the integration suite (the daemon's threads), built with TSan
 #   valgrind  `avanet run` on two reference cases under memcheck (a plain build)
 # Sanitizer reports go to files in BUILD_DIR/san-reports (a daemon's stderr is a test's
-# log file, and a report there could go unseen); any report file fails the run. Stacks are
-# unwound slowly so that they go through the uninstrumented libraries (cJSON, SQLite).
+# log file, and a report there could go unseen); any report file fails the run. Stacks of
+# allocations are unwound the fast way (by frame pointers): the slow unwinder, which also
+# goes through the uninstrumented libraries (cJSON, SQLite), made the ASan run several
+# times slower (the kill -9 test 52 s against 10 s). For a leak report whose stack stops at such
+# a library, run again with ASAN_OPTIONS=fast_unwind_on_malloc=0.
 set -u
 mode=$1
 build=$2
@@ -26,7 +29,7 @@ integration() {
 
 case "$mode" in
 asan)
-    export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:strict_string_checks=1:fast_unwind_on_malloc=0"
+    export ASAN_OPTIONS="log_path=$reports/asan:detect_leaks=1:halt_on_error=1:strict_string_checks=1"
     export UBSAN_OPTIONS="log_path=$reports/ubsan:print_stacktrace=1:halt_on_error=1"
     AVANET_PROPERTY_DESIGNS=50 AVANET_HARD_REFINE=0 sh tests/run.sh "$build" unit || status=1
     integration
