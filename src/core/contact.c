@@ -302,3 +302,11 @@ int av_contact_update(av_model *m, const double *cell_force) {
     m->fx_time[AV_FX_CONTACT] += av_now() - t0;
     return changes;
 }
+
+int av_contact_cells_under(const av_model *m) {
+    if (!m->has_net) return 0;
+    int n = 0;
+    for (int c = 0; c < m->n_cells; c++)
+        if (m->blocked[c] != 1 && owner_of(m, c, (const double(*)[3])m->x) >= 0) n++;
+    return n;
+}

@@ -190,6 +190,9 @@ int av_poles_block(av_model *m, char *msg, size_t msg_len);
 /* --- contact.c --- */
 void av_contact_refresh(av_model *m);
 int av_contact_update(av_model *m, const double *cell_force);
+/* Cells (not blocked by a pole) whose centre lies in some node's section, at the nodes'
+ * present positions. */
+int av_contact_cells_under(const av_model *m);
 /* The k1 position the front of cell c in contact meets: its nodes' X1 in x, by their shares. */
 double av_contact_x1(const av_model *m, int c, const double (*x)[3]);
 

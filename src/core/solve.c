@@ -306,8 +306,8 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
          * and the compact one solves each of them */
         if (s->stencil == AV_STENCIL_PAPER)
             add_message(r, "the paper stencil has no symmetric tangent and a zero-energy "
-                           "checkerboard mode, which can keep its equilibrium from converging "
-                           "on coarse cells; the compact stencil has neither");
+                           "checkerboard mode, which can keep its equilibrium from converging; "
+                           "the compact stencil has neither");
         return AV_OK;
     }
     return rc;
@@ -338,6 +338,11 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
         n_history = (long)ceil(s->duration_s / s->time_step_s) + 3;
     rc = alloc_result(r, &m, (int)n_history);
     if (rc != AV_OK) goto cleanup;
+    /* a cell is under the net when its centre is in a node's section (DESIGN.md section
+     * 5): the centres of cells as wide as the sections can all fall between them (or the
+     * net may stand above the snow), and the net then holds no snow, which the result
+     * must say */
+    int net_unseen = m.has_net && av_contact_cells_under(&m) == 0;
     int held = s->n_poles > 0 || s->net.present || s->sides == AV_SIDES_BLOCKED;
     int glide = !held && m.mu_ground < tan(m.slope_rad);
     if (glide) {
@@ -361,6 +366,18 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
     double inertia =
         s->integrator == AV_INTEGRATOR_DYNAMIC && r->numerics.steps > 0 ? inertia_k1(&m, w.r) : 0.0;
     fill_results(r, &m, dt_last, inertia, !glide);
+    if (net_unseen) {
+        char why[AV_MESSAGE_LEN];
+        double h = 0.0;
+        for (int k = 0; k < m.n3; k++)
+            h = fmax(h, m.row_h[k]);
+        snprintf(why, sizeof why,
+                 "no snow cell lies under the net: no cell centre (cells %.3g m wide, up to "
+                 "%.3g m high) falls in any of its contact sections (%.3g m), so it holds no "
+                 "snow",
+                 m.w_e, h, s->net.contact_size_m);
+        add_message(r, why);
+    }
     if (r->status == AV_STATUS_UNSTABLE && !held) {
         /* nothing holds the snow but friction: held is the friction it can give */
         double cap = 0.0;
