@@ -302,7 +302,7 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     if (rc == AV_ENOCONV) {
         r->status = AV_STATUS_FAILED;
         add_message(r, msg);
-        /* every random design of the property test that ends here uses the paper stencil,
+        /* the random designs of the property test that ended here used the paper stencil,
          * and the compact one solves each of them */
         if (s->stencil == AV_STENCIL_PAPER)
             add_message(r, "the paper stencil has no symmetric tangent and a zero-energy "
