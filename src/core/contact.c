@@ -33,7 +33,13 @@
  * it (a periodic row layout reaches beyond the period, av_net_row_panels()). */
 static double seen_from(const av_model *m, double xn, double at) {
     if (m->scene->sides != AV_SIDES_PERIODIC) return xn;
-    return at + remainder(xn - at, m->scene->width_m);
+    /* remainder() by hand where it is one period at most (it cost 85 % of building a
+     * 200 m row): the result is exact either way, d itself within half a period, and
+     * d -/+ w up to one and a half (Sterbenz: w/2 <= |d| <= 2 w) */
+    double d = xn - at, w = m->scene->width_m, a = fabs(d);
+    if (a <= 0.5 * w) return at + d;
+    if (a < 1.5 * w) return at + (d > 0.0 ? d - w : d + w);
+    return at + remainder(d, w);
 }
 
 /* Node whose section holds the point (c2, c3), the nearest where sections overlap; -1 if
