@@ -468,6 +468,20 @@ static int tangent_apply(const av_model *m, tangent *t, const double *r, double 
     return AV_OK;
 }
 
+static double norm2(const double *r, int n) {
+    double s = 0.0;
+    for (int i = 0; i < n; i++)
+        s += r[i] * r[i];
+    return sqrt(s);
+}
+
+static double norm_max(const double *r, int n) {
+    double s = 0.0;
+    for (int i = 0; i < n; i++)
+        s = fmax(s, fabs(r[i]));
+    return s;
+}
+
 /* The paper stencil's residual is not the gradient of a potential: a face's strain comes
  * from six cells and its force goes to two. The symmetric tangent is then not its Jacobian,
  * and steps on the tangent alone converge linearly at best: five random designs in 200
@@ -519,8 +533,6 @@ static double dot(const double *a, const double *b, int n) {
     return s;
 }
 
-static double norm_max(const double *r, int n);
-
 /* out = J z: the out-of-balance force at x less that at x + h z, per unit h (r0 = r(x)). */
 static int jacobian_times(av_model *m, av_work *w, krylov *k, const double *r0, const double *z,
                           double *out) {
@@ -547,7 +559,7 @@ static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
     int n = k->n, dim = 0;
     double h[AV_GMRES_DIM + 1][AV_GMRES_DIM], cs[AV_GMRES_DIM], sn[AV_GMRES_DIM];
     double g[AV_GMRES_DIM + 1], y[AV_GMRES_DIM];
-    double beta = sqrt(dot(w->r, w->r, n));
+    double beta = norm2(w->r, n);
     if (beta == 0.0) return AV_ENOCONV;
     for (int i = 0; i < n; i++)
         k->v[i] = w->r[i] / beta;
@@ -564,7 +576,7 @@ static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
             for (int p = 0; p < n; p++)
                 vn[p] -= h[i][j] * vi[p];
         }
-        double hn = sqrt(dot(vn, vn, n));
+        double hn = norm2(vn, n);
         h[j + 1][j] = hn;
         for (int i = 0; i < j; i++) {
             double a = h[i][j], b = h[i + 1][j];
@@ -598,20 +610,6 @@ static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
         k->s[p] = sum;
     }
     return tangent_apply(m, t, k->s, k->step);
-}
-
-static double norm2(const double *r, int n) {
-    double s = 0.0;
-    for (int i = 0; i < n; i++)
-        s += r[i] * r[i];
-    return sqrt(s);
-}
-
-static double norm_max(const double *r, int n) {
-    double s = 0.0;
-    for (int i = 0; i < n; i++)
-        s = fmax(s, fabs(r[i]));
-    return s;
 }
 
 /* Potential of a face's shear over the step, 2 d A * integral of sigma from 0 to eps:
