@@ -685,17 +685,15 @@ enum { AV_STEP_DESCENDS, AV_STEP_HALVED_AT_MOST_ONCE };
  * state in w->x, w->r, its residual norm in rnew and its potential in p_now. */
 static int backtrack(av_model *m, av_work *w, const double *x0, const double *step, double slope,
                      int rule, double rnorm, double *rnew, double *p_now) {
-    int n = m->n_dof;
-    for (int k = 0; k < AV_NEWTON_BACKTRACK; k++) {
+    int n = m->n_dof, tries = rule == AV_STEP_HALVED_AT_MOST_ONCE ? 2 : AV_NEWTON_BACKTRACK;
+    for (int k = 0; k < tries; k++) {
         double alpha = ldexp(1.0, -k);
         for (int i = 0; i < n; i++)
             w->x[i] = x0[i] + alpha * step[i];
         if (av_dof_residual(m, w->x, w->r, w->cell_f) != AV_OK) continue;
         double r = norm2(w->r, n), pnew = potential(m);
-        int ok = rule == AV_STEP_HALVED_AT_MOST_ONCE
-                     ? k <= 1 && r < (1.0 - 0.5 * alpha) * rnorm
-                     : pnew <= *p_now - 1e-4 * alpha * slope || r < (1.0 - 0.5 * alpha) * rnorm;
-        if (ok) {
+        if (r < (1.0 - 0.5 * alpha) * rnorm ||
+            (rule == AV_STEP_DESCENDS && pnew <= *p_now - 1e-4 * alpha * slope)) {
             *rnew = r;
             *p_now = pnew;
             return 1;

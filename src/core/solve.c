@@ -302,9 +302,9 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     if (rc == AV_ENOCONV) {
         r->status = AV_STATUS_FAILED;
         add_message(r, msg);
-        /* the random designs of the property test that ended here used the paper stencil,
-         * and the compact one solves each of them */
-        if (s->stencil == AV_STENCIL_PAPER)
+        /* the random designs of the property test that ended here used the paper stencil
+         * (quasi-static: Newton on its tangent), and the compact one solves each of them */
+        if (s->stencil == AV_STENCIL_PAPER && s->integrator == AV_INTEGRATOR_QUASI_STATIC)
             add_message(r, "the paper stencil has no symmetric tangent and a zero-energy "
                            "checkerboard mode, which can keep its equilibrium from converging; "
                            "the compact stencil has neither");
