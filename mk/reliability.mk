@@ -3,7 +3,7 @@
 #   make test-reliability       test-sanitize, then each fuzz target: in CI (`make test`)
 #                               a fixed count, FUZZ_RUNS_CI=400000 executions from seed 1
 #                               per target, so CI repeats exactly what passed here
-#                               (measured 31 s for design, 22 s for http on the 2-core
+#                               (measured 31-40 s for design, 17-22 s for http on the 2-core
 #                               machine); run alone, 60 s per target by time
 #   make test-sanitize          unit + integration suites under ASan+UBSan, the daemon's
 #                               integration tests under TSan, `avanet run` on two reference
