@@ -173,3 +173,27 @@ void av_model_commit(av_model *m) {
             m->dx_last[j][k] = m->dx[j][k];
         }
 }
+
+double av_dof_sum_k1(const av_model *m, const double *r) {
+    double sum = 0.0;
+    for (int c = 0; c < m->n_cells; c++) {
+        int d = m->cell_dof[c];
+        if (d >= 0) sum += r[d];
+    }
+    if (m->has_net) {
+        for (int j = 0; j < m->net.n_nodes; j++)
+            if (m->node_dof[j][0] >= 0) sum += r[m->node_dof[j][0]];
+    }
+    return sum;
+}
+
+double av_driving_k1(const av_model *m) {
+    double sum = 0.0;
+    for (int c = 0; c < m->n_cells; c++)
+        sum += m->cell_weight1[c];
+    if (m->has_net) {
+        for (int j = 0; j < m->net.n_nodes; j++)
+            sum += m->net.mass_kg[j] * m->g1;
+    }
+    return sum;
+}

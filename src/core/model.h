@@ -211,6 +211,12 @@ void av_dof_gather(const av_model *m, double *x);
 void av_model_forces(av_model *m, double *cell_f);
 int av_dof_residual(av_model *m, const double *x, double *r, double *cell_f);
 void av_dof_stiffness(av_model *m, const double *x, double *k);
+/* The global balance along k1: the out-of-balance forces r summed over the unknowns that
+ * move along k1, each counted once (a cell in contact has none of its own: it moves with
+ * its nodes'; a dynamic state's r is its inertia), and the weight along k1 of the cells
+ * and the net's nodes that drives it. */
+double av_dof_sum_k1(const av_model *m, const double *r);
+double av_driving_k1(const av_model *m);
 void av_model_commit(av_model *m);
 
 #endif

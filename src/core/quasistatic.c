@@ -67,14 +67,11 @@ static void qs_stiffness(void *ctx, const double *x, double *k) {
     av_dof_stiffness(q->m, x, k);
 }
 
-/* Sum of the out-of-balance forces relative to the driving weight. */
+/* The global balance along k1 the result reports: the out-of-balance forces along k1
+ * relative to the weight that drives them. */
 static double imbalance(const av_model *m, const double *r) {
-    double sum = 0.0, drive = 0.0;
-    for (int i = 0; i < m->n_dof; i++)
-        sum += r[i];
-    for (int c = 0; c < m->n_cells; c++)
-        drive += fabs(m->cell_weight1[c]);
-    return drive > 0.0 ? fabs(sum) / drive : 0.0;
+    double drive = fabs(av_driving_k1(m));
+    return drive > 0.0 ? fabs(av_dof_sum_k1(m, r)) / drive : 0.0;
 }
 
 static double max_abs(const double *r, int n) {

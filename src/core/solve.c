@@ -32,8 +32,8 @@ typedef struct holding {
 
 static holding holding_forces(const av_model *m) {
     holding h = {0};
+    h.driving = av_driving_k1(m);
     for (int c = 0; c < m->n_cells; c++) {
-        h.driving += m->cell_weight1[c];
         if (m->blocked[c] == 1) h.poles += m->reaction[c];
         if (m->blocked[c] == 2) h.fixed += m->reaction[c];
         h.friction -= m->ground_force[c];
@@ -43,28 +43,10 @@ static holding holding_forces(const av_model *m) {
         if (f->kind == AV_FACE_WALL) h.walls -= f->force_n;
     }
     if (m->has_net) {
-        for (int j = 0; j < m->net.n_nodes; j++) {
-            h.driving += m->net.mass_kg[j] * m->g1;
+        for (int j = 0; j < m->net.n_nodes; j++)
             if (m->net.fixed[j]) h.fixed += m->node_force[j][0];
-        }
     }
     return h;
-}
-
-/* Inertia along k1 of a dynamic state: the sum of the out-of-balance forces r (the mass
- * times the acceleration of each unknown) over the unknowns that move along k1, each
- * counted once (a cell in contact has none of its own: it moves with its nodes'). */
-static double inertia_k1(const av_model *m, const double *r) {
-    double sum = 0.0;
-    for (int c = 0; c < m->n_cells; c++) {
-        int d = m->cell_dof[c];
-        if (d >= 0) sum += r[d];
-    }
-    if (m->has_net) {
-        for (int j = 0; j < m->net.n_nodes; j++)
-            if (m->node_dof[j][0] >= 0) sum += r[m->node_dof[j][0]];
-    }
-    return sum;
 }
 
 static double max_deflection(const av_model *m) {
@@ -363,8 +345,9 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
     }
     /* the dynamic state balances the driving weight with its inertia (w.r holds the last
      * step's out-of-balance forces); a quasi-static one is an equilibrium */
-    double inertia =
-        s->integrator == AV_INTEGRATOR_DYNAMIC && r->numerics.steps > 0 ? inertia_k1(&m, w.r) : 0.0;
+    double inertia = s->integrator == AV_INTEGRATOR_DYNAMIC && r->numerics.steps > 0
+                         ? av_dof_sum_k1(&m, w.r)
+                         : 0.0;
     fill_results(r, &m, dt_last, inertia, !glide);
     if (net_unseen) {
         char why[AV_MESSAGE_LEN];
