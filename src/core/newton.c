@@ -499,7 +499,6 @@ static double norm_max(const double *r, int n) {
 #define AV_GMRES_LONGEST 10.0
 
 typedef struct krylov {
-    int n;
     double *v;               /* (AV_GMRES_DIM + 1) basis vectors of n */
     double *z, *s, *xp, *rp; /* scratch of n */
     double *step;            /* the GMRES step */
@@ -516,7 +515,6 @@ static void krylov_free(krylov *k) {
 
 static int krylov_init(krylov *k, int n) {
     size_t n1 = (size_t)n + 1;
-    k->n = n;
     k->v = malloc(sizeof(double) * n1 * (AV_GMRES_DIM + 1));
     k->z = malloc(sizeof(double) * n1);
     k->s = malloc(sizeof(double) * n1);
@@ -533,10 +531,10 @@ static double dot(const double *a, const double *b, int n) {
     return s;
 }
 
-/* out = J z: the out-of-balance force at x less that at x + h z, per unit h (r0 = r(x)). */
-static int jacobian_times(av_model *m, av_work *w, krylov *k, const double *r0, const double *z,
-                          double *out) {
-    int n = k->n;
+/* out = J z: the out-of-balance force at x less that at x + h z, per unit h (w->r at
+ * w->x). */
+static int jacobian_times(av_model *m, av_work *w, krylov *k, const double *z, double *out) {
+    int n = m->n_dof;
     double zmax = norm_max(z, n);
     if (zmax == 0.0) {
         memset(out, 0, sizeof(double) * (size_t)n);
@@ -548,7 +546,7 @@ static int jacobian_times(av_model *m, av_work *w, krylov *k, const double *r0, 
     int rc = av_dof_residual(m, k->xp, k->rp, w->cell_f);
     if (rc != AV_OK) return rc;
     for (int i = 0; i < n; i++)
-        out[i] = (r0[i] - k->rp[i]) / h;
+        out[i] = (w->r[i] - k->rp[i]) / h;
     return AV_OK;
 }
 
@@ -556,7 +554,7 @@ static int jacobian_times(av_model *m, av_work *w, krylov *k, const double *r0, 
  * in t; the step into k->step. The model's trial is left near w->x: the caller evaluates
  * again. */
 static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
-    int n = k->n, dim = 0;
+    int n = m->n_dof, dim = 0;
     double h[AV_GMRES_DIM + 1][AV_GMRES_DIM], cs[AV_GMRES_DIM], sn[AV_GMRES_DIM];
     double g[AV_GMRES_DIM + 1], y[AV_GMRES_DIM];
     double beta = norm2(w->r, n);
@@ -568,7 +566,7 @@ static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
     for (int j = 0; j < AV_GMRES_DIM; j++) {
         double *vj = k->v + (size_t)j * (size_t)n, *vn = vj + n;
         int rc = tangent_apply(m, t, vj, k->z);
-        if (rc == AV_OK) rc = jacobian_times(m, w, k, w->r, k->z, vn);
+        if (rc == AV_OK) rc = jacobian_times(m, w, k, k->z, vn);
         if (rc != AV_OK) return rc;
         for (int i = 0; i <= j; i++) {
             const double *vi = k->v + (size_t)i * (size_t)n;
