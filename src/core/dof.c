@@ -166,7 +166,13 @@ void av_model_commit(av_model *m) {
         m->u[c] += m->du[c];
         m->du_last[c] = m->du[c];
     }
+    memcpy(m->ground_force_c, m->ground_force, sizeof(double) * (size_t)m->n_cells);
+    m->walls_c = 0.0;
+    for (int i = 0; i < m->n_faces; i++)
+        if (m->faces[i].kind == AV_FACE_WALL) m->walls_c -= m->faces[i].force_n;
     if (!m->has_net) return;
+    memcpy(m->node_force_c, m->node_force, sizeof *m->node_force * (size_t)m->net.n_nodes);
+    memcpy(m->tension_c, m->tension, sizeof(double) * (size_t)m->net.n_wires);
     for (int j = 0; j < m->net.n_nodes; j++)
         for (int k = 0; k < 3; k++) {
             m->x[j][k] += m->dx[j][k];

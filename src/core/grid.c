@@ -167,6 +167,7 @@ static int build_cells(av_model *m) {
     m->du_last = calloc(nc, sizeof(double));
     m->glide = calloc((size_t)m->n2, sizeof(double));
     m->ground_force = calloc(nc, sizeof(double));
+    m->ground_force_c = calloc(nc, sizeof(double));
     m->blocked = calloc(nc, 1);
     m->cell_pole = malloc(nc * sizeof(int));
     m->reaction = calloc(nc, sizeof(double));
@@ -179,8 +180,8 @@ static int build_cells(av_model *m) {
     m->cell_dof = malloc(nc * sizeof(int));
     if (!m->row_h || !m->row_z || !m->row_layer || !m->cell_mass || !m->cell_weight1 ||
         !m->column_normal || !m->u || !m->du || !m->du_last || !m->glide || !m->ground_force ||
-        !m->blocked || !m->cell_pole || !m->reaction || !m->kcell || !m->contact || !m->cell_node ||
-        !m->tie || !m->gap || !m->released || !m->cell_dof)
+        !m->ground_force_c || !m->blocked || !m->cell_pole || !m->reaction || !m->kcell ||
+        !m->contact || !m->cell_node || !m->tie || !m->gap || !m->released || !m->cell_dof)
         return AV_ENOMEM;
     int r = 0;
     double z = 0.0;
@@ -250,10 +251,12 @@ int av_model_build(av_model *m, const av_scene *s, char *msg, size_t msg_len) {
             m->node_force = calloc(nn, sizeof *m->node_force);
             m->node_dof = malloc(nn * sizeof *m->node_dof);
             m->tension = calloc((size_t)m->net.n_wires + 1, sizeof(double));
+            m->node_force_c = calloc(nn, sizeof *m->node_force_c);
+            m->tension_c = calloc((size_t)m->net.n_wires + 1, sizeof(double));
             m->xt = calloc(nn, sizeof *m->xt);
             m->knode = calloc(nn, sizeof *m->knode);
             if (!m->x || !m->dx || !m->dx_last || !m->node_force || !m->node_dof || !m->tension ||
-                !m->xt || !m->knode)
+                !m->node_force_c || !m->tension_c || !m->xt || !m->knode)
                 rc = AV_ENOMEM;
             else
                 memcpy(m->x, m->net.x0, nn * sizeof *m->x);
@@ -281,6 +284,9 @@ void av_model_release(av_model *m) {
         m->tension,  m->xt,        m->knode,     m->kcell};
     for (size_t i = 0; i < sizeof owned / sizeof *owned; i++)
         free(owned[i]);
+    free(m->ground_force_c); /* the committed state's forces */
+    free(m->node_force_c);
+    free(m->tension_c);
     if (m->has_net) av_net_release(&m->net);
     memset(m, 0, sizeof *m);
 }

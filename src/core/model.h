@@ -107,11 +107,13 @@ typedef struct av_model {
     int *cell_faces; /* faces touching each cell: CSR offsets in cell_face_ptr */
     int *cell_face_ptr;
     /* state of the cells at the start of the step */
-    double *u;            /* displacement along k1 */
-    double *du;           /* increment of the current trial */
-    double *du_last;      /* increment of the last accepted step */
-    double *glide;        /* ground slip under each column (accumulated) */
-    double *ground_force; /* friction on each base cell of the current trial (N, <0 holds) */
+    double *u;              /* displacement along k1 */
+    double *du;             /* increment of the current trial */
+    double *du_last;        /* increment of the last accepted step */
+    double *glide;          /* ground slip under each column (accumulated) */
+    double *ground_force;   /* friction on each base cell of the current trial (N, <0 holds) */
+    double *ground_force_c; /* ground_force at the last commit: the state a result reports */
+    double walls_c;         /* the walls' force on the snow at the last commit */
     /* blocking */
     unsigned char *blocked; /* 1: pole, 2: fixed net node */
     int *cell_pole;         /* pole index of a pole-blocked cell, else -1 */
@@ -123,10 +125,12 @@ typedef struct av_model {
     double (*x)[3];  /* node positions at the start of the step */
     double (*dx)[3]; /* increments of the current trial */
     double (*dx_last)[3];
-    double (*node_force)[3]; /* of the current trial */
-    double *tension;         /* per wire, current trial */
-    double (*xt)[3];         /* scratch: node positions of the current trial */
-    double (*knode)[3];      /* scratch: node stiffness */
+    double (*node_force)[3];   /* of the current trial */
+    double *tension;           /* per wire, current trial */
+    double (*node_force_c)[3]; /* node_force at the last commit */
+    double *tension_c;         /* tension at the last commit */
+    double (*xt)[3];           /* scratch: node positions of the current trial */
+    double (*knode)[3];        /* scratch: node stiffness */
     /* contact */
     av_cell_contact *contact;
     int *cell_node;          /* node whose section holds the cell's centre, or -1 */

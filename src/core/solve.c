@@ -36,15 +36,12 @@ static holding holding_forces(const av_model *m) {
     for (int c = 0; c < m->n_cells; c++) {
         if (m->blocked[c] == 1) h.poles += m->reaction[c];
         if (m->blocked[c] == 2) h.fixed += m->reaction[c];
-        h.friction -= m->ground_force[c];
+        h.friction -= m->ground_force_c[c];
     }
-    for (int i = 0; i < m->n_faces; i++) {
-        const av_face *f = &m->faces[i];
-        if (f->kind == AV_FACE_WALL) h.walls -= f->force_n;
-    }
+    h.walls = m->walls_c;
     if (m->has_net) {
         for (int j = 0; j < m->net.n_nodes; j++)
-            if (m->net.fixed[j]) h.fixed += m->node_force[j][0];
+            if (m->net.fixed[j]) h.fixed += m->node_force_c[j][0];
     }
     return h;
 }
@@ -123,7 +120,7 @@ static void fill_net(av_result *r, const av_model *m) {
         r->net.fixed[r->net.n_fixed++] = j;
         fp->node = j;
         memcpy(fp->position_m, m->x[j], sizeof fp->position_m);
-        memcpy(fp->force_n, m->node_force[j], sizeof fp->force_n);
+        memcpy(fp->force_n, m->node_force_c[j], sizeof fp->force_n);
     }
     for (int c = 0; c < m->n_cells; c++) {
         if (m->blocked[c] != 2) continue;
@@ -135,9 +132,10 @@ static void fill_net(av_result *r, const av_model *m) {
         r->net.wires[w][0] = net->wire[w][0];
         r->net.wires[w][1] = net->wire[w][1];
         r->net.wire_kind[w] = net->kind[w];
-        r->net.tension_n[w] = m->tension[w];
-        r->net.utilisation[w] = net->breaking_n[w] > 0.0 ? m->tension[w] / net->breaking_n[w] : 0.0;
-        if (m->tension[w] > tmax) tmax = m->tension[w];
+        r->net.tension_n[w] = m->tension_c[w];
+        r->net.utilisation[w] =
+            net->breaking_n[w] > 0.0 ? m->tension_c[w] / net->breaking_n[w] : 0.0;
+        if (m->tension_c[w] > tmax) tmax = m->tension_c[w];
         if (r->net.utilisation[w] > umax) umax = r->net.utilisation[w];
     }
     r->summary.max_wire_tension_n = tmax;
@@ -273,13 +271,25 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     }
     /* An iteration cap says nothing about the scene, only that the solver stopped: the
      * run failed, whatever the residual it stopped at, and the message says which cap.
-     * Only a motion without bound is evidence that no equilibrium exists. */
-    if (rc == AV_EUNSTABLE) {
+     * Only a motion without bound is evidence that no equilibrium exists, and only where
+     * one may not: on a slope flatter than the ground friction, with no face that has lost
+     * all its bonds, each column can rest on its own base (its weight down the slope is
+     * less than the friction its weight across it gives), so the iteration diverged. */
+    if (rc == AV_EUNSTABLE &&
+        (m->mu_ground <= tan(m->slope_rad) || av_snow_min_bond_fraction(m, NULL) <= 0.0)) {
         char why[AV_MESSAGE_LEN];
         unstable_reason(m, msg, why, sizeof why);
         r->status = AV_STATUS_UNSTABLE;
         add_message(r, why);
         return AV_OK;
+    }
+    if (rc == AV_EUNSTABLE) {
+        snprintf(msg, sizeof msg,
+                 "the equilibrium iteration diverged, although an equilibrium exists: the slope "
+                 "(%g deg) is flatter than the ground friction angle (%g deg) and no face has "
+                 "lost all its bonds, so each column can rest on its own base",
+                 s->slope_deg, s->ground_friction_deg);
+        rc = AV_ENOCONV;
     }
     if (rc == AV_ENOCONV) {
         r->status = AV_STATUS_FAILED;

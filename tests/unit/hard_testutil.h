@@ -80,7 +80,8 @@ static inline int ht_cap_message(const av_result *r) {
 
 /*
  * The invariants of any solved scene s: finite figures, a documented status, a message
- * when not ok, and for an ok result no cap message, the global balance within 1e-6 and
+ * when not ok (and, quasi-static, the balance of the last equilibrium it reports), and
+ * for an ok result no cap message, the global balance within 1e-6 and
  * (quasi-static) every step's largest residual within the tolerance, which is what an
  * equilibrium iteration stopped by its cap without saying so would break.
  */
@@ -94,7 +95,22 @@ static inline const char *ht_invariants(const av_scene *s, const av_result *r) {
     if (r->status != AV_STATUS_OK && r->status != AV_STATUS_UNSTABLE &&
         r->status != AV_STATUS_FAILED)
         return "status outside ok|unstable|failed";
-    if (r->status != AV_STATUS_OK) return r->n_messages >= 1 ? NULL : "not ok and no message";
+    if (r->status != AV_STATUS_OK) {
+        if (r->n_messages < 1) return "not ok and no message";
+        /* its figures are those of its last equilibrium, once a quasi-static step is done
+         * (an unheld pack that glides reports the friction it can give instead) */
+        int held = s->n_poles > 0 || s->net.present || s->sides == AV_SIDES_BLOCKED;
+        if (s->integrator == AV_INTEGRATOR_QUASI_STATIC && r->numerics.steps >= 1 &&
+            (held || r->status == AV_STATUS_FAILED) && !(r->balance.relative_error < 1e-6)) {
+            snprintf(why, sizeof why,
+                     "%s after %ld steps, but the balance of its last "
+                     "equilibrium is %.3g",
+                     r->status == AV_STATUS_FAILED ? "failed" : "unstable", r->numerics.steps,
+                     r->balance.relative_error);
+            return why;
+        }
+        return NULL;
+    }
     if (ht_cap_message(r)) {
         snprintf(why, sizeof why, "ok with a cap message: %s", r->messages[0]);
         return why;
