@@ -8,7 +8,9 @@
  * paper has it). It comes into contact when its front L + u reaches its nodes' X1 from
  * upstream, and then moves with them along k1; the reaction R >= 0 follows from that
  * constraint. A cell that would pull the node upslope (R < 0) leaves it. A cell
- * already downstream of a node when it comes under it has passed through the mesh. Cells
+ * already downstream of a node when it comes under it has passed through the mesh, unless
+ * it was in contact: when the net's deflection makes another node its nearest, it stays
+ * in contact with that one, moving on from where it is. Cells
  * under a fixed node are blocked, like those upstream of a pole.
  *
  * The snow held by a node shears against the free snow beside it at the edge of the
@@ -271,7 +273,7 @@ void av_contact_refresh(av_model *m) {
             m->gap[c] = fmax(0.0, x1 - front);
         } else if (same && m->contact[c] == AV_CELL_PASSED) {
             /* still through the mesh */
-        } else if (front > x1 + AV_CONTACT_EPS_M && !same) {
+        } else if (front > x1 + AV_CONTACT_EPS_M && !same && m->contact[c] != AV_CELL_TOUCH) {
             m->contact[c] = AV_CELL_PASSED;
         } else if (front >= x1 - AV_CONTACT_EPS_M) {
             m->contact[c] = AV_CELL_TOUCH;
