@@ -285,10 +285,11 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     }
     if (rc == AV_EUNSTABLE) {
         snprintf(msg, sizeof msg,
-                 "the equilibrium iteration diverged, although an equilibrium exists: the slope "
-                 "(%g deg) is flatter than the ground friction angle (%g deg) and no face has "
-                 "lost all its bonds, so each column can rest on its own base",
-                 s->slope_deg, s->ground_friction_deg);
+                 "the %s diverged, although an equilibrium exists: the slope (%g deg) is flatter "
+                 "than the ground friction angle (%g deg) and no face has lost all its bonds, "
+                 "so each column can rest on its own base",
+                 dynamic ? "explicit integration" : "equilibrium iteration", s->slope_deg,
+                 s->ground_friction_deg);
         rc = AV_ENOCONV;
     }
     if (rc == AV_ENOCONV) {
