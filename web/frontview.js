@@ -2,7 +2,7 @@
 // the deflection of its ends from the initial shape.
 
 import { frame } from './canvas2d.js';
-import { colour, colourBar, css, fitCanvas, range, uniform } from './util.js';
+import { colour, colourBar, css, fitCanvas, imageOf, range, uniform } from './util.js';
 
 function deflection(net) {
   const init = net.initial_nodes_m || net.nodes_m;
@@ -25,9 +25,9 @@ export function drawFront(canvas, bar, net) {
   const pady = 0.05 * (x3hi - x3lo);
   const m = frame(g.ctx, g.w, g.h, [x2lo - padx, x2hi + padx], [x3lo - pady, x3hi + pady], 'x2 [m] (across the slope)', 'x3 [m]');
   g.ctx.lineWidth = 2;
-  net.wires.forEach(([a, b]) => {
+  net.wires.forEach(([a, b], k) => {
     const pa = net.nodes_m[a];
-    const pb = net.nodes_m[b];
+    const pb = imageOf(net, k, net.nodes_m[b]);
     g.ctx.strokeStyle = css(colour(same ? 0.5 : ((d[a] + d[b]) / 2 - dlo) / (dhi - dlo)));
     g.ctx.beginPath();
     g.ctx.moveTo(m.X(pa[1]), m.Y(pa[2]));

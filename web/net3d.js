@@ -8,7 +8,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { colour, colourBar, range, uniform } from './util.js';
+import { colour, colourBar, imageOf, range, uniform } from './util.js';
 
 let view = null;
 
@@ -22,16 +22,16 @@ function shown(net, scale) {
   return net.nodes_m.map((p, j) => p.map((x, k) => initial[j][k] + scale * (x - initial[j][k])));
 }
 
-function wireEnds(pos, nodes, wires) {
-  wires.forEach(([a, b], k) => {
+function wireEnds(pos, nodes, net) {
+  net.wires.forEach(([a, b], k) => {
     pos.set(toVec(nodes[a]), 6 * k);
-    pos.set(toVec(nodes[b]), 6 * k + 3);
+    pos.set(toVec(imageOf(net, k, nodes[b])), 6 * k + 3);
   });
 }
 
-function lines(nodes, wires, colours, opacity) {
-  const pos = new Float32Array(wires.length * 6);
-  wireEnds(pos, nodes, wires);
+function lines(nodes, net, colours, opacity) {
+  const pos = new Float32Array(net.wires.length * 6);
+  wireEnds(pos, nodes, net);
   const geo = new THREE.BufferGeometry();
   geo.setAttribute('position', new THREE.BufferAttribute(pos, 3));
   let mat;
@@ -78,8 +78,8 @@ export function drawNet(canvas, bar, net, scale = 1) {
   });
   const initial = net.initial_nodes_m || net.nodes_m;
   const nodes = shown(net, scale);
-  scene.add(lines(initial, net.wires, null, 0.35));
-  const deformed = lines(nodes, net.wires, cols);
+  scene.add(lines(initial, net, null, 0.35));
+  const deformed = lines(nodes, net, cols);
   scene.add(deformed);
 
   const box = new THREE.Box3();
@@ -141,7 +141,7 @@ export function setDeflectionScale(scale) {
   if (!view) return;
   const nodes = shown(view.net, scale);
   const pos = view.deformed.geometry.getAttribute('position');
-  wireEnds(pos.array, nodes, view.net.wires);
+  wireEnds(pos.array, nodes, view.net);
   pos.needsUpdate = true;
   view.deformed.geometry.computeBoundingSphere();
   view.render();

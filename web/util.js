@@ -141,3 +141,9 @@ export function fitCanvas(canvas, cssHeight) {
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   return { ctx, w, h: cssHeight };
 }
+
+/** End 1 of wire k at p: on a periodic row a wire across the seam ends at its node's image. */
+export function imageOf(net, k, p) {
+  const wrap = net.wire_wrap ? net.wire_wrap[k] : 0;
+  return wrap ? [p[0], p[1] + wrap * net.period_m, p[2]] : p;
+}

@@ -26,6 +26,8 @@ typedef struct av_net {
     unsigned char *fixed; /**< 1 for a panel vertex (pole head or anchor) */
     int n_wires;
     int (*wire)[2];     /**< node indices */
+    signed char *wrap;  /**< end 1 is its node's image wrap periods on in x2 (NULL: none) */
+    double period_m;    /**< the period of wrap, 0 without periodic sides */
     double *l0_m;       /**< rest length = initial length */
     double *es_n;       /**< axial stiffness E S, N */
     double *breaking_n; /**< breaking load, 0 if not given */
@@ -38,8 +40,9 @@ typedef struct av_net {
  * Build the net of a scene: panels from the "row" layout (poles sorted by x2, at least
  * two; period_m as for av_net_row_panels(), 0 unless the sides are periodic) or the
  * explicit list, each cut into the regular subdivision whose edge length is
- * at most spec->mesh_m (interior nodes have six neighbours), nodes on shared edges merged,
- * perimeter ropes along panel edges, the bulge x1 = L + sag 27 b1 b2 b3 in each panel.
+ * at most spec->mesh_m (interior nodes have six neighbours), nodes on shared edges merged
+ * (with period_m > 0, a point and its images a period away too: see wrap), perimeter ropes
+ * along panel edges, the bulge x1 = L + sag 27 b1 b2 b3 in each panel.
  * Returns AV_OK, AV_EINPUT (msg says why, e.g. a panel of zero area), or AV_ENOMEM.
  * The caller releases the net with av_net_release() whatever the return.
  */
@@ -58,6 +61,14 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
  */
 int av_net_row_panels(const av_pole *poles, int n_poles, double period_m, av_panel *out);
 void av_net_release(av_net *net);
+
+/** Vector from end 0 to end 1 of wire w at positions x (its end 1's image, see wrap). */
+static inline void av_net_wire_vector(const av_net *net, int w, const double (*x)[3], double d[3]) {
+    const double *a = x[net->wire[w][0]], *b = x[net->wire[w][1]];
+    d[0] = b[0] - a[0];
+    d[1] = b[1] - a[1] + (net->wrap ? net->wrap[w] * net->period_m : 0.0);
+    d[2] = b[2] - a[2];
+}
 
 /**
  * Forces on the nodes at positions x (n_nodes x 3): wire forces (54), tension only, plus

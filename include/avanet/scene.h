@@ -142,6 +142,8 @@ typedef struct av_result {
         int (*wires)[2];
         av_wire_kind *wire_kind;
         double *tension_n, *utilisation;
+        double period_m; /**< periodic sides: the row's period, else 0 */
+        int *wire_wrap;  /**< with period_m: end 1 is its node's image this many periods on */
     } net;
     int n_fixed_points;
     av_fixed_point *fixed_points;

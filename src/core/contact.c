@@ -249,7 +249,6 @@ void av_contact_refresh(av_model *m) {
     if (!m->has_net) return;
     double t0 = av_now();
     double L = m->scene->length_m;
-    memset(m->released, 0, (size_t)m->n_cells);
     for (int c = 0; c < m->n_cells; c++) {
         if (m->blocked[c] == 1) continue; /* upstream of a pole */
         int j = owner_of(m, c, (const double(*)[3])m->x);
@@ -287,7 +286,7 @@ void av_contact_refresh(av_model *m) {
     m->fx_time[AV_FX_CONTACT] += av_now() - t0;
 }
 
-int av_contact_update(av_model *m, const double *cell_force, int how) {
+int av_contact_update(av_model *m, const double *cell_force) {
     if (!m->has_net) return 0;
     double t0 = av_now();
     double L = m->scene->length_m, tiny = 1e-12 * m->force_scale;
@@ -295,9 +294,7 @@ int av_contact_update(av_model *m, const double *cell_force, int how) {
     for (int c = 0; c < m->n_cells; c++) {
         if (m->blocked[c]) continue;
         if (m->contact[c] == AV_CELL_TOUCH && cell_force[c] < -tiny) {
-            if (how == AV_CONTACT_ONCE && m->released[c]) continue;
             m->contact[c] = AV_CELL_UNDER;
-            m->released[c] = 1;
             changes++;
         } else if (m->contact[c] == AV_CELL_UNDER) {
             double x1 = av_contact_x1(m, c, (const double(*)[3])m->x);

@@ -268,7 +268,7 @@ int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, 
         /* contacts are judged on the committed state: no increment pending */
         memset(m->du, 0, sizeof(double) * (size_t)m->n_cells);
         if (m->has_net) memset(m->dx, 0, sizeof(double) * 3 * (size_t)m->net.n_nodes);
-        if (av_contact_update(m, w->k, 0) > 0) {
+        if (av_contact_update(m, w->k) > 0) {
             av_dof_number(m);
             m->dt = 1e-12;
             memset(w->x, 0, sizeof(double) * (size_t)w->cap);

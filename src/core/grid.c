@@ -176,12 +176,11 @@ static int build_cells(av_model *m) {
     m->cell_node = malloc(nc * sizeof(int));
     m->tie = calloc(nc, sizeof(av_tie));
     m->gap = calloc(nc, sizeof(double));
-    m->released = calloc(nc, 1);
     m->cell_dof = malloc(nc * sizeof(int));
     if (!m->row_h || !m->row_z || !m->row_layer || !m->cell_mass || !m->cell_weight1 ||
         !m->column_normal || !m->u || !m->du || !m->du_last || !m->glide || !m->ground_force ||
         !m->ground_force_c || !m->blocked || !m->cell_pole || !m->reaction || !m->kcell ||
-        !m->contact || !m->cell_node || !m->tie || !m->gap || !m->released || !m->cell_dof)
+        !m->contact || !m->cell_node || !m->tie || !m->gap || !m->cell_dof)
         return AV_ENOMEM;
     int r = 0;
     double z = 0.0;
@@ -279,9 +278,9 @@ void av_model_release(av_model *m) {
         m->quads,    m->laws,      m->faces,     m->cell_faces,   m->cell_face_ptr, m->row_h,
         m->row_z,    m->row_layer, m->cell_mass, m->cell_weight1, m->column_normal, m->u,
         m->du,       m->du_last,   m->glide,     m->ground_force, m->blocked,       m->cell_pole,
-        m->reaction, m->contact,   m->cell_node, m->tie,          m->gap,           m->released,
-        m->cell_dof, m->x,         m->dx,        m->dx_last,      m->node_force,    m->node_dof,
-        m->tension,  m->xt,        m->knode,     m->kcell};
+        m->reaction, m->contact,   m->cell_node, m->tie,          m->gap,           m->cell_dof,
+        m->x,        m->dx,        m->dx_last,   m->node_force,   m->node_dof,      m->tension,
+        m->xt,       m->knode,     m->kcell};
     for (size_t i = 0; i < sizeof owned / sizeof *owned; i++)
         free(owned[i]);
     free(m->ground_force_c); /* the committed state's forces */

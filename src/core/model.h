@@ -133,10 +133,9 @@ typedef struct av_model {
     double (*knode)[3];        /* scratch: node stiffness */
     /* contact */
     av_cell_contact *contact;
-    int *cell_node;          /* node whose section holds the cell's centre, or -1 */
-    av_tie *tie;             /* the nodes the cell moves with once in contact */
-    double *gap;             /* front's gap to its nodes' X1 when the contact was made */
-    unsigned char *released; /* released from its nodes in this step (AV_CONTACT_ONCE) */
+    int *cell_node; /* node whose section holds the cell's centre, or -1 */
+    av_tie *tie;    /* the nodes the cell moves with once in contact */
+    double *gap;    /* front's gap to its nodes' X1 when the contact was made */
     /* degrees of freedom */
     int n_dof;
     int *cell_dof;      /* own unknown; -1: blocked or in contact (then its nodes' k1) */
@@ -194,11 +193,7 @@ int av_poles_block(av_model *m, char *msg, size_t msg_len);
 
 /* --- contact.c --- */
 void av_contact_refresh(av_model *m);
-/* how: 0, every cell that pulls its nodes leaves them; AV_CONTACT_ONCE, a cell that left
- * them once in this step and reached them again stays (an equilibrium's contact set then
- * cannot cycle). Returns the count of cells whose contact changed. */
-#define AV_CONTACT_ONCE 1
-int av_contact_update(av_model *m, const double *cell_force, int how);
+int av_contact_update(av_model *m, const double *cell_force);
 /* Cells (not blocked by a pole) whose centre lies in some node's section, at the nodes'
  * present positions. */
 int av_contact_cells_under(const av_model *m);

@@ -22,10 +22,7 @@
  * *len its length. */
 static double wire_tension(const av_net *net, int w, const double (*x)[3], double d[3],
                            double *len) {
-    const double *a = x[net->wire[w][0]], *b = x[net->wire[w][1]];
-    d[0] = b[0] - a[0];
-    d[1] = b[1] - a[1];
-    d[2] = b[2] - a[2];
+    av_net_wire_vector(net, w, x, d);
     double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     *len = l;
     double l0 = net->l0_m[w];

@@ -11,6 +11,10 @@
  *   is joined to (through shared edges, transitively): no wire is longer than mesh_m.
  * - Vertices closer than 1e-6 mesh_m are one point. A vertex lying inside another panel's
  *   edge (a T-junction) would leave the meshes unjoined and is refused.
+ * - On periodic sides a point and its image a period away are one node, so the periodic
+ *   row's seam triangle shares the first pole's upright edge as panels inside the row share
+ *   theirs (one rope, not one per panel); a wire that reaches a node's image says so in
+ *   av_net.wrap.
  * - Overlapping panels are not detected (the design parser keeps panels inside the
  *   snowpack; the row layout never overlaps).
  * - Row layout: a pole's head is the point (x2, height) (its width is the snow contact's
@@ -35,6 +39,7 @@
 
 typedef struct edge {
     int lo, hi; /* distinct-vertex ids, lo < hi */
+    int wrap;   /* hi is that vertex's image wrap periods on from lo (periodic sides) */
     int owner;  /* first panel using it: the one that lays its rope */
     int other;  /* second panel, -1 if none */
     int n;      /* divisions */
@@ -44,10 +49,13 @@ typedef struct edge {
 typedef struct builder {
     int n_panels;
     const av_panel *panels;
-    double tol; /* same-point distance, m */
+    double tol;    /* same-point distance, m */
+    double period; /* of periodic sides (0: none): a point and its images are one vertex */
     int n_vert;
-    double (*vert)[2]; /* distinct vertices */
-    int (*pvert)[3];   /* [panel][corner] -> vertex id */
+    double (*vert)[2];       /* distinct vertices */
+    int (*pvert)[3];         /* [panel][corner] -> vertex id */
+    signed char (*pwrap)[3]; /* [panel][corner] -> the corner is its vertex's image this
+                                many periods on */
     int n_edges;
     edge *edges;
     int (*pedge)[3];  /* [panel][e] -> edge id; edge e is opposite corner e */
@@ -86,19 +94,34 @@ int av_net_row_panels(const av_pole *poles, int n_poles, double period_m, av_pan
     return k;
 }
 
-static int find_vertex(builder *b, const double v[2]) {
-    for (int i = 0; i < b->n_vert; i++)
-        if (dist(b->vert[i], v) <= b->tol) return i;
+/* The distinct vertex at v, or at one of v's images a period away (*wrap: v is that
+ * vertex's image *wrap periods on), made if there is none. */
+static int find_vertex(builder *b, const double v[2], signed char *wrap) {
+    int images = b->period > 0.0 ? 1 : 0;
+    for (int k = 0; k <= 2 * images; k++) {
+        int shift = k == 0 ? 0 : k == 1 ? 1 : -1;
+        double at[2] = {v[0] - shift * b->period, v[1]};
+        for (int i = 0; i < b->n_vert; i++)
+            if (dist(b->vert[i], at) <= b->tol) {
+                *wrap = (signed char)shift;
+                return i;
+            }
+    }
+    *wrap = 0;
     b->vert[b->n_vert][0] = v[0];
     b->vert[b->n_vert][1] = v[1];
     return b->n_vert++;
 }
 
-static int find_edge(builder *b, int u, int w, int panel) {
+/* The edge from vertex u (seen at its image wu periods on) to w (at ww): an edge is one
+ * rope where its ends are the same vertices, the same periods apart. */
+static int find_edge(builder *b, int u, int wu, int w, int ww, int panel) {
+    /* an edge from a vertex to its own image runs from the lower image */
     int lo = u < w ? u : w, hi = u < w ? w : u;
+    int wrap = u < w ? ww - wu : u > w ? wu - ww : abs(ww - wu);
     for (int i = 0; i < b->n_edges; i++) {
         edge *e = &b->edges[i];
-        if (e->lo == lo && e->hi == hi) {
+        if (e->lo == lo && e->hi == hi && e->wrap == wrap) {
             if (e->other < 0)
                 e->other = panel;
             else
@@ -106,7 +129,7 @@ static int find_edge(builder *b, int u, int w, int panel) {
             return i;
         }
     }
-    edge e = {lo, hi, panel, -1, 0, 0};
+    edge e = {lo, hi, wrap, panel, -1, 0, 0};
     b->edges[b->n_edges] = e;
     return b->n_edges++;
 }
@@ -152,16 +175,21 @@ static int build_topology(builder *b, double mesh_m, char *msg, size_t msg_len) 
         }
         b->n_div[p] = (int)n;
         for (int c = 0; c < 3; c++)
-            b->pvert[p][c] = find_vertex(b, v[c]);
-        if (b->pvert[p][0] == b->pvert[p][1] || b->pvert[p][1] == b->pvert[p][2] ||
-            b->pvert[p][2] == b->pvert[p][0]) {
+            b->pvert[p][c] = find_vertex(b, v[c], &b->pwrap[p][c]);
+        int same = 0;
+        for (int c = 0; c < 3; c++)
+            same |= b->pvert[p][c] == b->pvert[p][(c + 1) % 3] &&
+                    b->pwrap[p][c] == b->pwrap[p][(c + 1) % 3];
+        if (same) {
             say(msg, msg_len, "net panel %d has zero area: two of its vertices are one point", p);
             return AV_EINPUT;
         }
     }
     for (int p = 0; p < b->n_panels; p++)
         for (int e = 0; e < 3; e++) {
-            int id = find_edge(b, b->pvert[p][(e + 1) % 3], b->pvert[p][(e + 2) % 3], p);
+            int u = (e + 1) % 3, w = (e + 2) % 3;
+            int id =
+                find_edge(b, b->pvert[p][u], b->pwrap[p][u], b->pvert[p][w], b->pwrap[p][w], p);
             if (id < 0) {
                 say(msg, msg_len, "net panel %d: its edge %d is shared by more than two panels", p,
                     e);
@@ -172,7 +200,8 @@ static int build_topology(builder *b, double mesh_m, char *msg, size_t msg_len) 
     /* A vertex inside another edge would leave the two meshes unjoined. */
     for (int i = 0; i < b->n_edges; i++) {
         const double *a = b->vert[b->edges[i].lo], *c = b->vert[b->edges[i].hi];
-        double ex = c[0] - a[0], ey = c[1] - a[1], len = hypot(ex, ey);
+        double ex = c[0] + b->edges[i].wrap * b->period - a[0], ey = c[1] - a[1];
+        double len = hypot(ex, ey);
         for (int k = 0; k < b->n_vert; k++) {
             if (k == b->edges[i].lo || k == b->edges[i].hi) continue;
             double px = b->vert[k][0] - a[0], py = b->vert[k][1] - a[1];
@@ -207,19 +236,26 @@ static int build_topology(builder *b, double mesh_m, char *msg, size_t msg_len) 
     return rc;
 }
 
-/* Global node of the point with integer barycentric weights c[3] (sum N) in panel p. */
-static int node_of(const builder *b, int p, const int c[3]) {
+/* Global node of the point with integer barycentric weights c[3] (sum N) in panel p; *wrap:
+ * the point is that node's image *wrap periods on. */
+static int node_of(const builder *b, int p, const int c[3], int *wrap) {
     int n = b->n_div[p];
     for (int e = 0; e < 3; e++)
-        if (c[e] == n) return b->pvert[p][e];
+        if (c[e] == n) {
+            *wrap = b->pwrap[p][e];
+            return b->pvert[p][e];
+        }
     for (int e = 0; e < 3; e++) {
         if (c[e] != 0) continue;
         int a = (e + 1) % 3, z = (e + 2) % 3;
         const edge *ed = &b->edges[b->pedge[p][e]];
-        int t = ed->lo == b->pvert[p][a] ? c[z] : c[a]; /* divisions from the edge's lo end */
+        int a_lo = ed->lo != ed->hi ? ed->lo == b->pvert[p][a] : b->pwrap[p][a] < b->pwrap[p][z];
+        int t = a_lo ? c[z] : c[a]; /* divisions from the edge's lo end */
+        *wrap = b->pwrap[p][a_lo ? a : z];
         return ed->first + t - 1;
     }
     /* interior: rows i = 1..N-2, in each row j = 1..N-1-i */
+    *wrap = 0;
     int i = c[0], j = c[1];
     int before = (i - 1) * (n - 2) - (i - 1) * (i - 2) / 2; /* nodes in rows 1..i-1 */
     return b->first_inner[p] + before + (j - 1);
@@ -236,6 +272,7 @@ static void panel_point(const av_panel *pan, const int c[3], int n, double lengt
 static void builder_free(builder *b) {
     free(b->vert);
     free(b->pvert);
+    free(b->pwrap);
     free(b->edges);
     free(b->pedge);
     free(b->n_div);
@@ -311,13 +348,15 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
     b.n_panels = np;
     b.panels = net->panels;
     b.tol = 1e-6 * spec->mesh_m;
+    b.period = period_m > 0.0 ? period_m : 0.0;
     b.vert = malloc((size_t)3 * np * sizeof *b.vert);
     b.pvert = malloc((size_t)np * sizeof *b.pvert);
+    b.pwrap = malloc((size_t)np * sizeof *b.pwrap);
     b.edges = malloc((size_t)3 * np * sizeof *b.edges);
     b.pedge = malloc((size_t)np * sizeof *b.pedge);
     b.n_div = malloc((size_t)np * sizeof *b.n_div);
     b.first_inner = malloc((size_t)np * sizeof *b.first_inner);
-    if (!b.vert || !b.pvert || !b.edges || !b.pedge || !b.n_div || !b.first_inner) {
+    if (!b.vert || !b.pvert || !b.pwrap || !b.edges || !b.pedge || !b.n_div || !b.first_inner) {
         rc = AV_ENOMEM;
         goto cleanup;
     }
@@ -348,12 +387,14 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
     net->mass_kg = calloc((size_t)nodes, sizeof *net->mass_kg);
     net->fixed = calloc((size_t)nodes, sizeof *net->fixed);
     net->wire = malloc((size_t)wires * sizeof *net->wire);
+    net->wrap = calloc((size_t)wires + 1, sizeof *net->wrap);
+    net->period_m = b.period;
     net->l0_m = malloc((size_t)wires * sizeof *net->l0_m);
     net->es_n = malloc((size_t)wires * sizeof *net->es_n);
     net->breaking_n = malloc((size_t)wires * sizeof *net->breaking_n);
     net->kind = malloc((size_t)wires * sizeof *net->kind);
-    if (!net->x0 || !net->mass_kg || !net->fixed || !net->wire || !net->l0_m || !net->es_n ||
-        !net->breaking_n || !net->kind) {
+    if (!net->x0 || !net->mass_kg || !net->fixed || !net->wire || !net->wrap || !net->l0_m ||
+        !net->es_n || !net->breaking_n || !net->kind) {
         rc = AV_ENOMEM;
         goto cleanup;
     }
@@ -366,9 +407,10 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
         int n = b.n_div[p];
         for (int i = 0; i <= n; i++)
             for (int j = 0; j <= n - i; j++) {
-                int c[3] = {i, j, n - i - j};
-                panel_point(&net->panels[p], c, n, length_m, spec->sag_m,
-                            net->x0[node_of(&b, p, c)]);
+                int c[3] = {i, j, n - i - j}, wrap;
+                double *x = net->x0[node_of(&b, p, c, &wrap)];
+                panel_point(&net->panels[p], c, n, length_m, spec->sag_m, x);
+                x[1] -= wrap * b.period; /* where the node itself is */
             }
     }
 
@@ -387,14 +429,14 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
                     if (d[0] < 0 || d[1] < 0) continue;
                     int on_edge = c[kept[s]] == 0;
                     if (on_edge && b.edges[b.pedge[p][kept[s]]].owner != p) continue;
-                    int a = node_of(&b, p, c), z = node_of(&b, p, d);
+                    int wa, wz, a = node_of(&b, p, c, &wa), z = node_of(&b, p, d, &wz);
                     const av_wire_prop *prop = on_edge ? &spec->perimeter : &spec->wire;
-                    const double *xa = net->x0[a], *xz = net->x0[z];
                     net->wire[w][0] = a;
                     net->wire[w][1] = z;
-                    net->l0_m[w] =
-                        sqrt((xa[0] - xz[0]) * (xa[0] - xz[0]) + (xa[1] - xz[1]) * (xa[1] - xz[1]) +
-                             (xa[2] - xz[2]) * (xa[2] - xz[2]));
+                    net->wrap[w] = (signed char)(wz - wa);
+                    double v[3];
+                    av_net_wire_vector(net, w, (const double(*)[3])net->x0, v);
+                    net->l0_m[w] = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
                     net->es_n[w] = prop->young_pa * prop->area_m2;
                     net->breaking_n[w] = prop->breaking_load_n > 0.0 ? prop->breaking_load_n : 0.0;
                     net->kind[w] = on_edge ? AV_WIRE_PERIMETER : AV_WIRE_MESH;
@@ -424,6 +466,7 @@ void av_net_release(av_net *net) {
     free(net->mass_kg);
     free(net->fixed);
     free(net->wire);
+    free(net->wrap);
     free(net->l0_m);
     free(net->es_n);
     free(net->breaking_n);

@@ -106,11 +106,9 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx) {
     const av_net *net = &m->net;
     for (int w = 0; w < net->n_wires; w++) {
         int a = net->wire[w][0], b = net->wire[w][1];
-        double d[3], l2 = 0.0;
-        for (int c = 0; c < 3; c++) {
-            d[c] = m->xt[b][c] - m->xt[a][c];
-            l2 += d[c] * d[c];
-        }
+        double d[3];
+        av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
+        double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         double l = sqrt(l2);
         if (!(l > net->l0_m[w])) continue; /* slack: no stiffness */
         double ka = net->es_n[w] / net->l0_m[w], kg = m->tension[w] / l;
@@ -659,10 +657,9 @@ static double potential(av_model *m) {
     for (int j = 0; j < net->n_nodes; j++)
         e -= net->mass_kg[j] * (m->g1 * m->dx[j][0] + m->g3 * m->dx[j][2]);
     for (int w = 0; w < net->n_wires; w++) {
-        int a = net->wire[w][0], b = net->wire[w][1];
-        double l2 = 0.0;
-        for (int c = 0; c < 3; c++)
-            l2 += (m->xt[b][c] - m->xt[a][c]) * (m->xt[b][c] - m->xt[a][c]);
+        double d[3];
+        av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
+        double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         double stretch = sqrt(l2) - net->l0_m[w];
         if (stretch > 0.0) e += 0.5 * net->es_n[w] / net->l0_m[w] * stretch * stretch;
     }

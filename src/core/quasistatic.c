@@ -3,11 +3,7 @@
  * solved for the equilibrium of every cell, net node and contact group by dynamic
  * relaxation (relax.h). Then contacts are updated (new fronts reaching their node, cells
  * that would pull their node upslope released) and bond failures checked; any change
- * re-enters the equilibrium of the same step until none is left. Failures only ever add
- * up, but contact sets can cycle (a cell released pulls its nodes back onto others, which
- * then pull and are released in turn): after AV_FREE_ROUNDS equilibria a cell that left
- * its nodes once in the step and reached them again stays in contact until the step ends,
- * so that the set settles (cases/hard/contact_cycle.json). Each step starts from
+ * re-enters the equilibrium of the same step until none is left. Each step starts from
  * the last step's increment scaled to the new step (a warm start: creep is nearly steady).
  */
 #include <math.h>
@@ -19,7 +15,6 @@
 #include "model.h"
 
 #define AV_MAX_ROUNDS 200
-#define AV_FREE_ROUNDS 50 /* taut_flat_net's contacts settle in 20 */
 #define AV_BALANCE_TOL 1e-7
 #define AV_BALANCE_LIMIT 1e-6
 #define AV_TIGHTENINGS 4 /* equilibria, each at a tenth of the last tolerance */
@@ -156,9 +151,7 @@ int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, c
     for (st->rounds = 1; st->rounds <= AV_MAX_ROUNDS; st->rounds++) {
         int rc = equilibrium(m, w, st, msg, msg_len);
         if (rc != AV_OK) return rc;
-        /* a contact set still changing after AV_FREE_ROUNDS equilibria is taken to cycle */
-        int how = st->rounds > AV_FREE_ROUNDS ? AV_CONTACT_ONCE : 0;
-        int changes = av_contact_update(m, w->cell_f, how);
+        int changes = av_contact_update(m, w->cell_f);
         if (changes > 0) {
             av_dof_number(m);
             av_dof_gather(m, w->x);

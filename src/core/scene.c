@@ -21,6 +21,7 @@ void av_result_release(av_result *r) {
     free(r->net.fixed);
     free(r->net.wires);
     free(r->net.wire_kind);
+    free(r->net.wire_wrap);
     free(r->net.tension_n);
     free(r->net.utilisation);
     free(r->fixed_points);

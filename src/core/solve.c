@@ -93,9 +93,11 @@ static int alloc_result(av_result *r, const av_model *m, int n_history) {
     r->net.wire_kind = calloc(nw + 1, sizeof *r->net.wire_kind);
     r->net.tension_n = calloc(nw + 1, sizeof(double));
     r->net.utilisation = calloc(nw + 1, sizeof(double));
+    r->net.wire_wrap = calloc(nw + 1, sizeof(int));
     r->fixed_points = calloc(nn, sizeof *r->fixed_points);
     if (!r->net.nodes_m || !r->net.initial_nodes_m || !r->net.fixed || !r->net.wires ||
-        !r->net.wire_kind || !r->net.tension_n || !r->net.utilisation || !r->fixed_points)
+        !r->net.wire_kind || !r->net.tension_n || !r->net.utilisation || !r->net.wire_wrap ||
+        !r->fixed_points)
         return AV_ENOMEM;
     return AV_OK;
 }
@@ -132,12 +134,14 @@ static void fill_net(av_result *r, const av_model *m) {
         r->net.wires[w][0] = net->wire[w][0];
         r->net.wires[w][1] = net->wire[w][1];
         r->net.wire_kind[w] = net->kind[w];
+        r->net.wire_wrap[w] = net->wrap ? net->wrap[w] : 0;
         r->net.tension_n[w] = m->tension_c[w];
         r->net.utilisation[w] =
             net->breaking_n[w] > 0.0 ? m->tension_c[w] / net->breaking_n[w] : 0.0;
         if (m->tension_c[w] > tmax) tmax = m->tension_c[w];
         if (r->net.utilisation[w] > umax) umax = r->net.utilisation[w];
     }
+    r->net.period_m = net->period_m;
     r->summary.max_wire_tension_n = tmax;
     r->summary.max_utilisation = umax;
 }

@@ -179,6 +179,11 @@ static void add_net(writer *w, cJSON *root, const av_scene *s, const av_result *
     put(w, o, "wire_kind", kind);
     put(w, o, "tension_n", num_array(w, r->net.tension_n, m, "/net/tension_n"));
     put(w, o, "utilisation", util);
+    if (r->net.period_m > 0.0 && r->net.wire_wrap) {
+        /* periodic row: a wire across the seam ends at its node's image */
+        put(w, o, "period_m", number(w, r->net.period_m, "/net/period_m"));
+        put(w, o, "wire_wrap", int_array(w, r->net.wire_wrap, m));
+    }
 }
 
 static void add_fixed_and_poles(writer *w, cJSON *root, const av_result *r) {

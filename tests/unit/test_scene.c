@@ -457,10 +457,14 @@ static double node_area(const av_model *m, int j, double half, double depth, dou
             if (p3 < 0.0 || p3 > depth) continue;
             double dj = hypot(p2 - x[j][1], p3 - x[j][2]);
             int nearest = 1;
-            for (int k = 0; k < m->net.n_nodes && nearest; k++)
-                if (k != j && fabs(p2 - x[k][1]) <= half && fabs(p3 - x[k][2]) <= half &&
-                    hypot(p2 - x[k][1], p3 - x[k][2]) < dj - 1e-12)
+            for (int k = 0; k < m->net.n_nodes && nearest; k++) {
+                double xk = x[k][1]; /* on periodic sides, node k's image nearest the point */
+                if (m->scene->sides == AV_SIDES_PERIODIC)
+                    xk += m->scene->width_m * round((p2 - xk) / m->scene->width_m);
+                if (k != j && fabs(p2 - xk) <= half && fabs(p3 - x[k][2]) <= half &&
+                    hypot(p2 - xk, p3 - x[k][2]) < dj - 1e-12)
                     nearest = 0;
+            }
             area += nearest ? dx * dx : 0.0;
         }
     return area;
@@ -562,6 +566,57 @@ static void test_periodic_row_holds_the_whole_pack(void **state) {
     av_scene_release(&s);
 }
 
+/* Midpoint (x2 mod the period, x3) of wire k as drawn: end 1 at its node's image. */
+static void wire_middle(const av_result *r, int k, double mid[2]) {
+    const double *a = r->net.initial_nodes_m[r->net.wires[k][0]];
+    const double *b = r->net.initial_nodes_m[r->net.wires[k][1]];
+    double x2 = 0.5 * (a[1] + b[1] + r->net.wire_wrap[k] * r->net.period_m);
+    mid[0] = fmod(x2 + 2.0 * r->net.period_m, r->net.period_m);
+    mid[1] = 0.5 * (a[2] + b[2]);
+}
+
+/* A periodic row is endless, so its spans are alike: on slack_net_sag_1m (poles at 0.5 and
+ * 1.5 m in a 2 m period, 0.05 m cells, the grid the same in both spans) every wire has a
+ * partner one pole spacing on, and it carries what the wire does (to 1 % of the largest
+ * tension: the cells' ties to the nodes break ties towards the pack's middle). The row
+ * closes across the seam on one rope, the first pole's edge, shared by the two panels
+ * there as inside the row; with a rope of each panel's own the seam's pair of ropes split
+ * the load, and a wire and its partner differed by 46 % of the largest tension. */
+static void test_periodic_row_spans_alike(void **state) {
+    (void)state;
+    cJSON *d = load("cases/hard/slack_net_sag_1m.json");
+    set_number(section(d, "simulation"), "cell_m", 0.05);
+    av_scene s;
+    av_result r;
+    solve(d, &s, &r);
+    cJSON_Delete(d);
+    assert_int_equal(r.status, AV_STATUS_OK);
+    assert_true(r.net.period_m == s.width_m && r.net.wire_wrap);
+    double spacing = s.poles[1].x2_m - s.poles[0].x2_m, tmax = r.summary.max_wire_tension_n;
+    double worst = 0.0;
+    for (int k = 0; k < r.net.n_wires; k++) {
+        double mk[2], best = INFINITY;
+        wire_middle(&r, k, mk);
+        for (int j = 0; j < r.net.n_wires; j++) {
+            double mj[2];
+            wire_middle(&r, j, mj);
+            double off =
+                fmod(mj[0] - mk[0] - spacing + 2.5 * s.width_m, s.width_m) - 0.5 * s.width_m;
+            if (fabs(off) < 1e-6 && fabs(mj[1] - mk[1]) < 1e-6)
+                best = fmin(best, fabs(r.net.tension_n[j] - r.net.tension_n[k]));
+        }
+        assert_true(isfinite(best)); /* a partner exists */
+        worst = fmax(worst, best);
+    }
+    fprintf(stderr,
+            "# periodic row: wires and their partners a span on differ by %.3g N of "
+            "%.4g N at most\n",
+            worst, tmax);
+    assert_true(worst <= 0.01 * tmax);
+    av_result_release(&r);
+    av_scene_release(&s);
+}
+
 /* What a progress hook was told. stop_at: the call that asks the solver to stop (0: none). */
 typedef struct hook_log {
     long calls, stop_at;
@@ -633,6 +688,7 @@ int main(void) {
         cmocka_unit_test(test_contact_front_on_node),
         cmocka_unit_test(test_contact_shares_are_section_areas),
         cmocka_unit_test(test_periodic_row_holds_the_whole_pack),
+        cmocka_unit_test(test_periodic_row_spans_alike),
         cmocka_unit_test(test_progress_hook),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
