@@ -566,6 +566,43 @@ static void test_periodic_row_holds_the_whole_pack(void **state) {
     av_scene_release(&s);
 }
 
+/* The node nearest a cell is found again each step, at the nodes' present positions. When
+ * the net's deflection makes that another node, one that lies upstream of the cell's front,
+ * a cell the net holds stays held, by its new node (it flowed on through the mesh before);
+ * only a cell not yet in contact is taken to have passed. Here the cell's node is moved
+ * away across the slope, so that its centre falls in a neighbour's section, and its front
+ * is put past every node. */
+static void test_held_cell_stays_held_when_its_node_changes(void **state) {
+    (void)state;
+    for (int touching = 0; touching <= 1; touching++) {
+        int checked = 0;
+        for (int c = 0; c < 400 && !checked; c++) {
+            av_scene s;
+            av_model m;
+            build_model_at("cases/hard/stiff_net_5cm_mesh.json", 0.05, &s, &m);
+            av_contact_refresh(&m);
+            int j = c < m.n_cells ? m.cell_node[c] : -1;
+            if (j >= 0 && !m.blocked[c] && !m.net.fixed[j]) {
+                double ahead = -INFINITY;
+                for (int k = 0; k < m.net.n_nodes; k++)
+                    ahead = fmax(ahead, m.x[k][0]);
+                m.contact[c] = touching ? AV_CELL_TOUCH : AV_CELL_UNDER;
+                m.u[c] = ahead + 0.01 - s.length_m;
+                m.x[j][1] += 4.0 * s.net.contact_size_m;
+                av_contact_refresh(&m);
+                int k = m.cell_node[c];
+                if (k >= 0 && k != j && !m.net.fixed[k]) {
+                    assert_int_equal(m.contact[c], touching ? AV_CELL_TOUCH : AV_CELL_PASSED);
+                    checked = 1;
+                }
+            }
+            av_model_release(&m);
+            av_scene_release(&s);
+        }
+        assert_true(checked);
+    }
+}
+
 /* Midpoint (x2 mod the period, x3) of wire k as drawn: end 1 at its node's image. */
 static void wire_middle(const av_result *r, int k, double mid[2]) {
     const double *a = r->net.initial_nodes_m[r->net.wires[k][0]];
@@ -689,6 +726,7 @@ int main(void) {
         cmocka_unit_test(test_contact_shares_are_section_areas),
         cmocka_unit_test(test_periodic_row_holds_the_whole_pack),
         cmocka_unit_test(test_periodic_row_spans_alike),
+        cmocka_unit_test(test_held_cell_stays_held_when_its_node_changes),
         cmocka_unit_test(test_progress_hook),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
