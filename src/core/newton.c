@@ -92,7 +92,10 @@ static void add_pair(entry_fn f, void *ctx, const av_model *m, int a, int b, dou
     }
 }
 
-static void visit_tangent(av_model *m, entry_fn f, void *ctx) {
+/* The tangent's entries to f; slack_too: with a slack wire's pairs as well (zero), for the
+ * order, which must hold every coupling a wire going taut within the solve can add (one
+ * across a periodic row's seam would make its part's band as wide as the part). */
+static void visit_tangent(av_model *m, entry_fn f, void *ctx, int slack_too) {
     for (int i = 0; i < m->n_faces; i++) {
         av_face *fc = &m->faces[i];
         double sigma[2], t[2][2];
@@ -110,8 +113,9 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx) {
         av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
         double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         double l = sqrt(l2);
-        if (!(l > net->l0_m[w])) continue; /* slack: no stiffness */
-        double ka = net->es_n[w] / net->l0_m[w], kg = m->tension[w] / l;
+        int taut = l > net->l0_m[w];
+        if (!taut && !slack_too) continue; /* slack: no stiffness */
+        double ka = taut ? net->es_n[w] / net->l0_m[w] : 0.0, kg = taut ? m->tension[w] / l : 0.0;
         for (int r = 0; r < 3; r++)
             for (int c = r; c < 3; c++) {
                 double v = (ka - kg) * d[r] * d[c] / l2 + (r == c ? kg : 0.0);
@@ -287,7 +291,7 @@ static int order(av_model *m, tangent *t) {
                 }
     }
     t->half_width = 0.5 * m->n2 * m->w_e;
-    visit_tangent(m, classify, t);
+    visit_tangent(m, classify, t, 1);
     t->n_link = 0;
     for (int i = 0; i < n; i++)
         if (t->kind[i] == PART_LINK) {
@@ -396,7 +400,7 @@ static int tangent_factor(av_model *m, av_work *w, tangent *t, double lambda) {
         t->part[q].cur.len = t->part[q].bcur.len = 0;
     if (t->s) gsl_matrix_set_zero(t->s);
     t->err = AV_OK;
-    visit_tangent(m, accumulate, t);
+    visit_tangent(m, accumulate, t, 0);
     av_dof_stiffness(m, w->x, w->k);
     for (int i = 0; i < m->n_dof; i++) {
         int a = t->idx[i];
