@@ -6,7 +6,9 @@
  * VTK (legacy "# vtk DataFile Version 3.0", ASCII, for ParaView):
  * - net.vtk: POLYDATA, the final node positions with one LINE per wire; cell data
  *   tension_n, utilisation (-1 where no breaking load is given) and kind (0 mesh,
- *   1 perimeter); point data displacement_m (final minus initial position).
+ *   1 perimeter); point data displacement_m (final minus initial position). On a periodic
+ *   row (net.wire_wrap, net.period_m) a wire across the seam ends at an extra point, its
+ *   node's image, so that no line spans the period.
  * - snow.vtk: STRUCTURED_GRID of the cell centres of the cross-section, DIMENSIONS
  *   1 n2 n3, points (0, x2, x3) with x2 varying fastest; point data displacement_m,
  *   velocity_m_s, bond_fraction.
@@ -165,31 +167,68 @@ static void vtk_header(av_strbuf *b, const char *title, const char *dataset) {
     av_sb_printf(b, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET %s\n", title, dataset);
 }
 
+/* The periods end 1 of wire w lies on from its node (net.wire_wrap; 0 without it). */
+static int wire_wrap(const cJSON *wrap, int w) {
+    return wrap ? cJSON_GetArrayItem(wrap, w)->valueint : 0;
+}
+
+/* The displacement of node i (final minus initial position). */
+static int node_displacement(av_strbuf *b, const cJSON *nodes, const cJSON *initial, int i) {
+    const cJSON *p = cJSON_GetArrayItem(nodes, i), *q = cJSON_GetArrayItem(initial, i);
+    if (array_len(q, 3) < 0) return 0;
+    for (int k = 0; k < 3; k++) {
+        const cJSON *a = cJSON_GetArrayItem(p, k), *c = cJSON_GetArrayItem(q, k);
+        if (!cJSON_IsNumber(c)) return 0;
+        av_sb_number(b, a->valuedouble - c->valuedouble);
+        av_sb_puts(b, k < 2 ? " " : "\n");
+    }
+    return 1;
+}
+
 static int net_vtk(av_strbuf *b, const cJSON *result) {
     const cJSON *net = get(result, "net");
     const cJSON *nodes = get(net, "nodes_m"), *initial = get(net, "initial_nodes_m");
     const cJSON *wires = get(net, "wires"), *kind = get(net, "wire_kind");
     const cJSON *tension = get(net, "tension_n"), *util = get(net, "utilisation");
+    const cJSON *wrap = get(net, "wire_wrap"), *period = get(net, "period_m");
     int n = array_len(nodes, -1), m = array_len(wires, -1);
     if (n < 0 || m < 0 || array_len(initial, n) < 0 || array_len(kind, m) < 0 ||
         array_len(tension, m) < 0 || array_len(util, m) < 0)
         return 0;
+    if (wrap && (array_len(wrap, m) < 0 || !cJSON_IsNumber(period))) return 0;
+    int images = 0;
+    for (int w = 0; w < m; w++) {
+        const cJSON *e = cJSON_GetArrayItem(wires, w);
+        if (array_len(e, 2) < 0) return 0;
+        for (int k = 0; k < 2; k++) {
+            const cJSON *v = cJSON_GetArrayItem(e, k);
+            if (!cJSON_IsNumber(v) || v->valuedouble < 0 || v->valuedouble >= n) return 0;
+        }
+        if (wrap && !cJSON_IsNumber(cJSON_GetArrayItem(wrap, w))) return 0;
+        images += wire_wrap(wrap, w) != 0;
+    }
     vtk_header(b, "avanet net: final shape, wire tension (N) and utilisation", "POLYDATA");
-    av_sb_printf(b, "POINTS %d double\n", n);
+    av_sb_printf(b, "POINTS %d double\n", n + images);
     for (const cJSON *p = nodes->child; p; p = p->next) {
         if (array_len(p, 3) < 0) return 0;
         for (int k = 0; k < 3; k++)
             if (!vtk_number(b, cJSON_GetArrayItem(p, k), k < 2 ? " " : "\n")) return 0;
     }
-    av_sb_printf(b, "LINES %d %d\n", m, 3 * m);
-    for (const cJSON *w = wires->child; w; w = w->next) {
-        if (array_len(w, 2) < 0) return 0;
-        for (int k = 0; k < 2; k++) {
-            const cJSON *v = cJSON_GetArrayItem(w, k);
-            if (!cJSON_IsNumber(v) || v->valuedouble < 0 || v->valuedouble >= n) return 0;
+    for (int w = 0; w < m; w++) { /* the images, in the order of their wires */
+        if (!wire_wrap(wrap, w)) continue;
+        const cJSON *p = cJSON_GetArrayItem(
+            nodes, cJSON_GetArrayItem(cJSON_GetArrayItem(wires, w), 1)->valueint);
+        for (int k = 0; k < 3; k++) {
+            double x = cJSON_GetArrayItem(p, k)->valuedouble;
+            av_sb_number(b, k == 1 ? x + wire_wrap(wrap, w) * period->valuedouble : x);
+            av_sb_puts(b, k < 2 ? " " : "\n");
         }
-        av_sb_printf(b, "2 %d %d\n", cJSON_GetArrayItem(w, 0)->valueint,
-                     cJSON_GetArrayItem(w, 1)->valueint);
+    }
+    av_sb_printf(b, "LINES %d %d\n", m, 3 * m);
+    for (int w = 0, image = n; w < m; w++) {
+        const cJSON *e = cJSON_GetArrayItem(wires, w);
+        int end = wire_wrap(wrap, w) ? image++ : cJSON_GetArrayItem(e, 1)->valueint;
+        av_sb_printf(b, "2 %d %d\n", cJSON_GetArrayItem(e, 0)->valueint, end);
     }
     av_sb_printf(b, "CELL_DATA %d\nSCALARS tension_n double 1\nLOOKUP_TABLE default\n", m);
     for (const cJSON *t = tension->child; t; t = t->next)
@@ -206,17 +245,14 @@ static int net_vtk(av_strbuf *b, const cJSON *result) {
         if (!cJSON_IsString(k)) return 0;
         av_sb_puts(b, strcmp(k->valuestring, "perimeter") == 0 ? "1\n" : "0\n");
     }
-    av_sb_printf(b, "POINT_DATA %d\nVECTORS displacement_m double\n", n);
-    for (int i = 0; i < n; i++) {
-        const cJSON *p = cJSON_GetArrayItem(nodes, i), *q = cJSON_GetArrayItem(initial, i);
-        if (array_len(q, 3) < 0) return 0;
-        for (int k = 0; k < 3; k++) {
-            const cJSON *a = cJSON_GetArrayItem(p, k), *c = cJSON_GetArrayItem(q, k);
-            if (!cJSON_IsNumber(c)) return 0;
-            av_sb_number(b, a->valuedouble - c->valuedouble);
-            av_sb_puts(b, k < 2 ? " " : "\n");
-        }
-    }
+    av_sb_printf(b, "POINT_DATA %d\nVECTORS displacement_m double\n", n + images);
+    for (int i = 0; i < n; i++)
+        if (!node_displacement(b, nodes, initial, i)) return 0;
+    for (int w = 0; w < m; w++) /* an image moves with its node */
+        if (wire_wrap(wrap, w) &&
+            !node_displacement(b, nodes, initial,
+                               cJSON_GetArrayItem(cJSON_GetArrayItem(wires, w), 1)->valueint))
+            return 0;
     return 1;
 }
 

@@ -211,6 +211,44 @@ static void test_vtk_net(void **state) {
     cJSON_Delete(r);
 }
 
+/* A periodic row (period 2.5 m): the second wire crosses the seam, its end 1 being node 2's
+ * image one period on, which becomes an extra point moving with node 2. A wire_wrap
+ * without period_m, or of the wrong length, is malformed. */
+static void test_vtk_net_periodic(void **state) {
+    (void)state;
+    cJSON *r = result();
+    cJSON *net = cJSON_GetObjectItem(r, "net");
+    cJSON_AddItemToObject(net, "period_m", cJSON_CreateNumber(2.5));
+    const int wrap[2] = {0, 1};
+    cJSON_AddItemToObject(net, "wire_wrap", cJSON_CreateIntArray(wrap, 2));
+    char *vtk = av_vtk_net(r);
+    assert_non_null(vtk);
+    tokens t = {NULL, after_header(vtk, "POLYDATA")};
+    expect(&t, "POINTS");
+    assert_true(tok_num(&t) == 4);
+    expect(&t, "double");
+    static const double nodes[12] = {4, 0, 0, 4.25, 1, 0.5, 4, 2, 0, 4, 4.5, 0};
+    for (int i = 0; i < 12; i++)
+        assert_true(tok_num(&t) == nodes[i]);
+    expect(&t, "LINES");
+    assert_true(tok_num(&t) == 2 && tok_num(&t) == 6);
+    static const double lines[6] = {2, 0, 1, 2, 1, 3};
+    for (int i = 0; i < 6; i++)
+        assert_true(tok_num(&t) == lines[i]);
+    char *at = strstr(t.save, "POINT_DATA");
+    assert_non_null(at);
+    t.save = at;
+    expect(&t, "POINT_DATA");
+    assert_true(tok_num(&t) == 4);
+    free(vtk);
+    cJSON_DeleteItemFromObject(net, "period_m");
+    assert_null(av_vtk_net(r));
+    cJSON_AddItemToObject(net, "period_m", cJSON_CreateNumber(2.5));
+    cJSON_DeleteItemFromArray(cJSON_GetObjectItem(net, "wire_wrap"), 1);
+    assert_null(av_vtk_net(r));
+    cJSON_Delete(r);
+}
+
 static void test_vtk_snow(void **state) {
     (void)state;
     cJSON *r = result();
@@ -283,8 +321,8 @@ static void test_malformed(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_csv_wires), cmocka_unit_test(test_csv_fixed_points_and_poles),
-        cmocka_unit_test(test_vtk_net),   cmocka_unit_test(test_vtk_snow),
-        cmocka_unit_test(test_malformed),
+        cmocka_unit_test(test_vtk_net),   cmocka_unit_test(test_vtk_net_periodic),
+        cmocka_unit_test(test_vtk_snow),  cmocka_unit_test(test_malformed),
     };
     return cmocka_run_group_tests_name("export", tests, NULL, NULL);
 }
