@@ -140,6 +140,19 @@ static double tok_num(tokens *t) {
     return strtod(tok(t), NULL);
 }
 
+/* POINTS of np nodes (xyz each), then the LINES of two 2-point wires (their ends in ends). */
+static void expect_points_and_lines(tokens *t, int np, const double *xyz, const int ends[4]) {
+    expect(t, "POINTS");
+    assert_true(tok_num(t) == np);
+    expect(t, "double");
+    for (int i = 0; i < 3 * np; i++)
+        assert_true(tok_num(t) == xyz[i]);
+    expect(t, "LINES");
+    assert_true(tok_num(t) == 2 && tok_num(t) == 6);
+    for (int w = 0; w < 2; w++)
+        assert_true(tok_num(t) == 2 && tok_num(t) == ends[2 * w] && tok_num(t) == ends[2 * w + 1]);
+}
+
 /* Skip the four header lines; the dataset type must follow. */
 static char *after_header(char *text, const char *dataset) {
     char *lines[4];
@@ -164,17 +177,9 @@ static void test_vtk_net(void **state) {
     char *vtk = av_vtk_net(r);
     assert_non_null(vtk);
     tokens t = {NULL, after_header(vtk, "POLYDATA")};
-    expect(&t, "POINTS");
-    assert_true(tok_num(&t) == 3);
-    expect(&t, "double");
     static const double nodes[9] = {4, 0, 0, 4.25, 1, 0.5, 4, 2, 0};
-    for (int i = 0; i < 9; i++)
-        assert_true(tok_num(&t) == nodes[i]);
-    expect(&t, "LINES");
-    assert_true(tok_num(&t) == 2 && tok_num(&t) == 6);
-    static const double lines[6] = {2, 0, 1, 2, 1, 2};
-    for (int i = 0; i < 6; i++)
-        assert_true(tok_num(&t) == lines[i]);
+    static const int ends[4] = {0, 1, 1, 2};
+    expect_points_and_lines(&t, 3, nodes, ends);
     expect(&t, "CELL_DATA");
     assert_true(tok_num(&t) == 2);
     expect(&t, "SCALARS");
@@ -224,17 +229,9 @@ static void test_vtk_net_periodic(void **state) {
     char *vtk = av_vtk_net(r);
     assert_non_null(vtk);
     tokens t = {NULL, after_header(vtk, "POLYDATA")};
-    expect(&t, "POINTS");
-    assert_true(tok_num(&t) == 4);
-    expect(&t, "double");
     static const double nodes[12] = {4, 0, 0, 4.25, 1, 0.5, 4, 2, 0, 4, 4.5, 0};
-    for (int i = 0; i < 12; i++)
-        assert_true(tok_num(&t) == nodes[i]);
-    expect(&t, "LINES");
-    assert_true(tok_num(&t) == 2 && tok_num(&t) == 6);
-    static const double lines[6] = {2, 0, 1, 2, 1, 3};
-    for (int i = 0; i < 6; i++)
-        assert_true(tok_num(&t) == lines[i]);
+    static const int ends[4] = {0, 1, 1, 3}; /* point 3: node 2's image */
+    expect_points_and_lines(&t, 4, nodes, ends);
     char *at = strstr(t.save, "POINT_DATA");
     assert_non_null(at);
     t.save = at;
