@@ -167,14 +167,8 @@ static void vtk_header(av_strbuf *b, const char *title, const char *dataset) {
     av_sb_printf(b, "# vtk DataFile Version 3.0\n%s\nASCII\nDATASET %s\n", title, dataset);
 }
 
-/* The periods end 1 of wire w lies on from its node (net.wire_wrap; 0 without it). */
-static int wire_wrap(const cJSON *wrap, int w) {
-    return wrap ? cJSON_GetArrayItem(wrap, w)->valueint : 0;
-}
-
-/* The displacement of node i (final minus initial position). */
-static int node_displacement(av_strbuf *b, const cJSON *nodes, const cJSON *initial, int i) {
-    const cJSON *p = cJSON_GetArrayItem(nodes, i), *q = cJSON_GetArrayItem(initial, i);
+/* The displacement of a node: its final position p minus its initial one q. */
+static int displacement(av_strbuf *b, const cJSON *p, const cJSON *q) {
     if (array_len(q, 3) < 0) return 0;
     for (int k = 0; k < 3; k++) {
         const cJSON *a = cJSON_GetArrayItem(p, k), *c = cJSON_GetArrayItem(q, k);
@@ -185,51 +179,54 @@ static int node_displacement(av_strbuf *b, const cJSON *nodes, const cJSON *init
     return 1;
 }
 
-static int net_vtk(av_strbuf *b, const cJSON *result) {
-    const cJSON *net = get(result, "net");
-    const cJSON *nodes = get(net, "nodes_m"), *initial = get(net, "initial_nodes_m");
-    const cJSON *wires = get(net, "wires"), *kind = get(net, "wire_kind");
-    const cJSON *tension = get(net, "tension_n"), *util = get(net, "utilisation");
+/* Each wire's two nodes and the periods its end 1 lies on from its node (net.wire_wrap,
+ * 0 without it) into end[w]; each node's final and initial position into at[i][0..1];
+ * the count of wires across the seam into *images. 0 when malformed. */
+static int net_index(const cJSON *net, int n, int m, int (*end)[3], const cJSON *(*at)[2],
+                     int *images) {
     const cJSON *wrap = get(net, "wire_wrap"), *period = get(net, "period_m");
-    int n = array_len(nodes, -1), m = array_len(wires, -1);
-    if (n < 0 || m < 0 || array_len(initial, n) < 0 || array_len(kind, m) < 0 ||
-        array_len(tension, m) < 0 || array_len(util, m) < 0)
-        return 0;
     if (wrap && (array_len(wrap, m) < 0 || !cJSON_IsNumber(period))) return 0;
-    int images = 0;
-    for (int w = 0; w < m; w++) {
-        const cJSON *e = cJSON_GetArrayItem(wires, w);
-        if (array_len(e, 2) < 0) return 0;
-        for (int k = 0; k < 2; k++) {
-            const cJSON *v = cJSON_GetArrayItem(e, k);
-            if (!cJSON_IsNumber(v) || v->valuedouble < 0 || v->valuedouble >= n) return 0;
-        }
-        if (wrap && !cJSON_IsNumber(cJSON_GetArrayItem(wrap, w))) return 0;
-        images += wire_wrap(wrap, w) != 0;
+    const cJSON *p = get(net, "nodes_m")->child, *q = get(net, "initial_nodes_m")->child;
+    for (int i = 0; i < n; i++, p = p->next, q = q->next) {
+        if (array_len(p, 3) < 0) return 0;
+        at[i][0] = p;
+        at[i][1] = q;
     }
+    const cJSON *w = get(net, "wires")->child, *k = wrap ? wrap->child : NULL;
+    *images = 0;
+    for (int e = 0; e < m; e++, w = w->next, k = k ? k->next : NULL) {
+        if (array_len(w, 2) < 0 || (k && !cJSON_IsNumber(k))) return 0;
+        for (int j = 0; j < 2; j++) {
+            const cJSON *v = cJSON_GetArrayItem(w, j);
+            if (!cJSON_IsNumber(v) || v->valuedouble < 0 || v->valuedouble >= n) return 0;
+            end[e][j] = v->valueint;
+        }
+        end[e][2] = k ? k->valueint : 0;
+        *images += end[e][2] != 0;
+    }
+    return 1;
+}
+
+static int net_vtk_from(av_strbuf *b, const cJSON *net, int n, int m, const int (*end)[3],
+                        const cJSON *const (*at)[2], int images) {
+    const cJSON *kind = get(net, "wire_kind"), *period = get(net, "period_m");
+    const cJSON *tension = get(net, "tension_n"), *util = get(net, "utilisation");
     vtk_header(b, "avanet net: final shape, wire tension (N) and utilisation", "POLYDATA");
     av_sb_printf(b, "POINTS %d double\n", n + images);
-    for (const cJSON *p = nodes->child; p; p = p->next) {
-        if (array_len(p, 3) < 0) return 0;
+    for (int i = 0; i < n; i++)
         for (int k = 0; k < 3; k++)
-            if (!vtk_number(b, cJSON_GetArrayItem(p, k), k < 2 ? " " : "\n")) return 0;
-    }
+            if (!vtk_number(b, cJSON_GetArrayItem(at[i][0], k), k < 2 ? " " : "\n")) return 0;
     for (int w = 0; w < m; w++) { /* the images, in the order of their wires */
-        if (!wire_wrap(wrap, w)) continue;
-        const cJSON *p = cJSON_GetArrayItem(
-            nodes, cJSON_GetArrayItem(cJSON_GetArrayItem(wires, w), 1)->valueint);
+        if (!end[w][2]) continue;
         for (int k = 0; k < 3; k++) {
-            double x = cJSON_GetArrayItem(p, k)->valuedouble;
-            av_sb_number(b, k == 1 ? x + wire_wrap(wrap, w) * period->valuedouble : x);
+            double x = cJSON_GetArrayItem(at[end[w][1]][0], k)->valuedouble;
+            av_sb_number(b, k == 1 ? x + end[w][2] * period->valuedouble : x);
             av_sb_puts(b, k < 2 ? " " : "\n");
         }
     }
     av_sb_printf(b, "LINES %d %d\n", m, 3 * m);
-    for (int w = 0, image = n; w < m; w++) {
-        const cJSON *e = cJSON_GetArrayItem(wires, w);
-        int end = wire_wrap(wrap, w) ? image++ : cJSON_GetArrayItem(e, 1)->valueint;
-        av_sb_printf(b, "2 %d %d\n", cJSON_GetArrayItem(e, 0)->valueint, end);
-    }
+    for (int w = 0, image = n; w < m; w++)
+        av_sb_printf(b, "2 %d %d\n", end[w][0], end[w][2] ? image++ : end[w][1]);
     av_sb_printf(b, "CELL_DATA %d\nSCALARS tension_n double 1\nLOOKUP_TABLE default\n", m);
     for (const cJSON *t = tension->child; t; t = t->next)
         if (!vtk_number(b, t, "\n")) return 0;
@@ -247,13 +244,28 @@ static int net_vtk(av_strbuf *b, const cJSON *result) {
     }
     av_sb_printf(b, "POINT_DATA %d\nVECTORS displacement_m double\n", n + images);
     for (int i = 0; i < n; i++)
-        if (!node_displacement(b, nodes, initial, i)) return 0;
+        if (!displacement(b, at[i][0], at[i][1])) return 0;
     for (int w = 0; w < m; w++) /* an image moves with its node */
-        if (wire_wrap(wrap, w) &&
-            !node_displacement(b, nodes, initial,
-                               cJSON_GetArrayItem(cJSON_GetArrayItem(wires, w), 1)->valueint))
-            return 0;
+        if (end[w][2] && !displacement(b, at[end[w][1]][0], at[end[w][1]][1])) return 0;
     return 1;
+}
+
+static int net_vtk(av_strbuf *b, const cJSON *result) {
+    const cJSON *net = get(result, "net");
+    const cJSON *nodes = get(net, "nodes_m"), *initial = get(net, "initial_nodes_m");
+    int n = array_len(nodes, -1), m = array_len(get(net, "wires"), -1);
+    if (n < 0 || m < 0 || array_len(initial, n) < 0 || array_len(get(net, "wire_kind"), m) < 0 ||
+        array_len(get(net, "tension_n"), m) < 0 || array_len(get(net, "utilisation"), m) < 0)
+        return 0;
+    /* the nodes and the wires' ends indexed once: cJSON_GetArrayItem walks its list */
+    int(*end)[3] = malloc(sizeof *end * ((size_t)m + 1));
+    const cJSON *(*at)[2] = malloc(sizeof *at * ((size_t)n + 1));
+    int images = 0;
+    int ok = end && at && net_index(net, n, m, end, at, &images) &&
+             net_vtk_from(b, net, n, m, (const int(*)[3])end, (const cJSON *const(*)[2])at, images);
+    free(end);
+    free(at);
+    return ok;
 }
 
 /* field[i2][i3] with the x2 index varying fastest, as VTK's structured grid wants. */
