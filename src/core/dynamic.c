@@ -3,7 +3,8 @@
  * equations of motion (48) and (53) with the physical masses (optionally scaled), cells in
  * contact moving with their node (55) as one body. The time step is found from the
  * critical step 2 / omega_max, bounded with the same stiffness bound that sets the
- * fictitious masses of dynamic relaxation (a Gershgorin bound, so the estimate is safe).
+ * fictitious masses of dynamic relaxation (a Gershgorin bound, diagonal and off-diagonal
+ * together, so the estimate is safe).
  * A mass-proportional damping lets a short scene settle on its static state. It follows
  * the frequency of the motion that is going on (Underwood's adaptive estimate, the
  * Rayleigh quotient of the last increment: omega^2 = -dr.dx / dx.M.dx) and is critical
@@ -121,7 +122,11 @@ int av_dynamic_init(av_model *m, av_work *w, av_dynamic *dyn) {
         for (int d = 0; d < 3 && m->net.mass_kg[j] > 0.0; d++)
             if (m->node_dof[j][d] >= 0)
                 w2max = fmax(w2max, m->knode[j][d] / (scaling * m->net.mass_kg[j]));
-    double omega_max = sqrt(w2max > 0.0 ? w2max : 1.0);
+    /* k holds the diagonal of the stiffness; each face or wire between two unknowns puts
+     * as much again off it, so Gershgorin bounds omega^2 by twice k / m (a uniform chain
+     * reaches it: 4 s / m). Without the factor a three-layer pack went unstable at 0.8 of
+     * the step (property test seed 341: stable up to 0.75). */
+    double omega_max = sqrt(w2max > 0.0 ? 2.0 * w2max : 1.0);
     dyn->dt_critical = 2.0 / omega_max;
     dyn->dt = AV_DYN_SAFETY * dyn->dt_critical;
     dyn->omega_max = omega_max;
@@ -203,6 +208,14 @@ static void contact_forces(const av_model *m, av_work *w, const av_dynamic *dyn)
     }
 }
 
+/* Forces of the committed state (a vanishing step), on the present numbering of the
+ * unknowns: after any change of the contact sets, which renumbers them. */
+static int committed_forces(av_model *m, av_work *w) {
+    m->dt = 1e-12;
+    memset(w->x, 0, sizeof(double) * (size_t)w->cap);
+    return av_dof_residual(m, w->x, w->r, w->cell_f);
+}
+
 int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, av_step_stats *st,
                        char *msg, size_t msg_len) {
     memset(st, 0, sizeof *st);
@@ -222,15 +235,13 @@ int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, 
     long n = (long)span_n;
     double h = span_s / n;
     double bound = 10.0 * (m->scene->length_m + m->scene->width_m);
-    /* forces of the current state: the committed stresses (a vanishing step) */
-    m->dt = 1e-12;
-    memset(w->x, 0, sizeof(double) * (size_t)w->cap);
-    int rc = av_dof_residual(m, w->x, w->r, w->cell_f);
+    int rc = committed_forces(m, w);
     if (rc != AV_OK) return rc;
     for (long s = 0; s < n; s++) {
         if (dyn->steps % AV_DYN_REFRESH == 0 && s > 0) {
             av_contact_refresh(m);
             av_dof_number(m);
+            if ((rc = committed_forces(m, w)) != AV_OK) return rc;
         }
         if (s % AV_DYN_REFRESH == 0 && (rc = av_progress_poll(m, (double)s / n)) != AV_OK)
             return rc;
@@ -270,10 +281,7 @@ int av_dynamic_advance(av_model *m, av_work *w, av_dynamic *dyn, double span_s, 
         if (m->has_net) memset(m->dx, 0, sizeof(double) * 3 * (size_t)m->net.n_nodes);
         if (av_contact_update(m, w->k) > 0) {
             av_dof_number(m);
-            m->dt = 1e-12;
-            memset(w->x, 0, sizeof(double) * (size_t)w->cap);
-            rc = av_dof_residual(m, w->x, w->r, w->cell_f);
-            if (rc != AV_OK) return rc;
+            if ((rc = committed_forces(m, w)) != AV_OK) return rc;
         }
         dyn->steps++;
         st->iterations++;

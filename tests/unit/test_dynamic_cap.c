@@ -31,9 +31,9 @@ static void dynamic_column(av_scene *s, double duration_s, double step_s) {
 /* The column's 10 rows of h = 0.1 m: the base cell, between the ground (half a cell below)
  * and the face above, has the stiffest row of the diagonal bound, 1.5 L w C / h against
  * its mass rho L w h, C = 2 beta0^2 K A_1313 the elastic shear modulus of intact bonds
- * (A_1313 = 1/15 on a uniform fabric, which the quadrature integrates exactly). So
- * omega^2 = 1.5 C / (rho h^2), the step is 0.8 x 2 / omega, and mass scaling m
- * lengthens it by sqrt(m). */
+ * (A_1313 = 1/15 on a uniform fabric, which the quadrature integrates exactly). The
+ * Gershgorin bound doubles the diagonal for the terms off it, so omega^2 = 3 C / (rho h^2),
+ * the step is 0.8 x 2 / omega, and mass scaling m lengthens it by sqrt(m). */
 static void test_stable_step_closed_form(void **state) {
     (void)state;
     av_scene s;
@@ -41,7 +41,7 @@ static void test_stable_step_closed_form(void **state) {
     const av_layer *l = &s.layers[0];
     double beta0 = l->coordination * l->density_kg_m3 / AV_RHO_ICE_KG_M3;
     double c = 2.0 * beta0 * beta0 * l->ice.young_pa / 15.0, h = 0.1;
-    double expect = 0.8 * 2.0 / sqrt(1.5 * c / (l->density_kg_m3 * h * h));
+    double expect = 0.8 * 2.0 / sqrt(3.0 * c / (l->density_kg_m3 * h * h));
     double step, steps;
     assert_int_equal(av_dynamic_plan(&s, &step, &steps), AV_OK);
     assert_true(fabs(step - expect) <= 1e-9 * expect);
