@@ -13,7 +13,8 @@
  * designs that take longer than a second; AVANET_PROPERTY_PRINT=<seed> prints the design of
  * a seed (for build/avanet run) and exits. AVANET_PROPERTY_DESIGNS=<n> runs seeds 1..n
  * instead of the 200 of `make test` (the sanitizer run takes 50: it looks for memory
- * errors in code paths the first designs already go through; the plain run takes all).
+ * errors in code paths the first designs already go through; the plain run takes all), and
+ * AVANET_PROPERTY_FIRST=<k> starts them at seed k (a search beyond the fixed list).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -273,8 +274,10 @@ static void test_random_designs(void **state) {
     const char *count = getenv("AVANET_PROPERTY_DESIGNS");
     if (count && *count) designs = (int)strtol(count, NULL, 10);
     if (designs < 1 || designs > N_FIXED_SEEDS) designs = N_FIXED_SEEDS;
+    const char *first_text = getenv("AVANET_PROPERTY_FIRST");
+    uint64_t first = first_text && *first_text ? strtoull(first_text, NULL, 10) : 1;
     for (int i = 0; i < designs; i++)
-        seeds[n++] = (uint64_t)(i + 1);
+        seeds[n++] = first + (uint64_t)i;
     const char *env = getenv("AVANET_SEED");
     int verbose = getenv("AVANET_PROPERTY_VERBOSE") != NULL;
     if (env && *env) seeds[n++] = strtoull(env, NULL, 10);
