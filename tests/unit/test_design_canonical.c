@@ -166,13 +166,13 @@ static void test_invalid_has_no_canonical(void **state) {
     av_errors_free(&e);
 }
 
-/* sha256("abc\navanet 0.2.0"), computed independently (Python hashlib). */
+/* sha256("abc\navanet 0.2.1"), computed independently (Python hashlib). */
 static void test_key_vector(void **state) {
     (void)state;
     char key[65];
-    assert_string_equal(AV_SOLVER_NAME, "avanet 0.2.0");
+    assert_string_equal(AV_SOLVER_NAME, "avanet 0.2.1");
     av_design_key("abc", key);
-    assert_string_equal(key, "2e9de72a3010b3bc8ec33ac483da3c8565c138f09f4e2acd2dbc31663004b7c8");
+    assert_string_equal(key, "30c1200de6b72de6eb85116e55a051ab2051ff6e8effcadd58d3835dd124131d");
 }
 
 int main(void) {
