@@ -58,9 +58,16 @@ void av_net_stiffness(const av_net *net, const double (*x)[3], double (*k)[3]) {
          * (a - b) |n_c| sum_d |n_d| + b. A net lying across the slope is soft along k1,
          * where the snow pushes it: a per-direction bound lets it move there quickly. */
         double a = net->es_n[w] / net->l0_m[w], b = t > 0.0 ? t / l : 0.0;
-        double n[3] = {fabs(d[0]) / l, fabs(d[1]) / l, fabs(d[2]) / l}, sum = n[0] + n[1] + n[2];
+        double n[3] = {0.0, 0.0, 0.0}, sum = 0.0;
+        if (l > 0.0) {
+            for (int c = 0; c < 3; c++)
+                n[c] = fabs(d[c]) / l;
+            sum = n[0] + n[1] + n[2];
+        }
         for (int c = 0; c < 3; c++) {
-            double s = fmax(a - b, 0.0) * n[c] * sum + b;
+            /* a slack wire folded to zero length (its ends met) points nowhere: the bound
+             * of every direction, max |n_c| sum |n_d| = (1 + sqrt 3) / 2 */
+            double s = l > 0.0 ? fmax(a - b, 0.0) * n[c] * sum + b : 1.3660254037844386 * a;
             k[net->wire[w][0]][c] += s;
             k[net->wire[w][1]][c] += s;
         }

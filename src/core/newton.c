@@ -118,7 +118,8 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx, int slack_too) {
         double ka = taut ? net->es_n[w] / net->l0_m[w] : 0.0, kg = taut ? m->tension[w] / l : 0.0;
         for (int r = 0; r < 3; r++)
             for (int c = r; c < 3; c++) {
-                double v = (ka - kg) * d[r] * d[c] / l2 + (r == c ? kg : 0.0);
+                /* a slack wire may fold to zero length: no direction, no stiffness */
+                double v = taut ? (ka - kg) * d[r] * d[c] / l2 + (r == c ? kg : 0.0) : 0.0;
                 int ia = m->node_dof[a][r], ib = m->node_dof[b][r];
                 int ja = m->node_dof[a][c], jb = m->node_dof[b][c];
                 /* block [[B, -B], [-B, B]] of the pair, each symmetric entry once */

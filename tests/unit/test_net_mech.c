@@ -4,7 +4,8 @@
  * Föppl–Hencky's clamped circular membrane against the six-neighbour lattice (built by
  * hand, and by the net generator's regular subdivision of a flat panel), tension
  * only, a 3-D chain with a stiffness contrast of 1e6, the balance of wire forces, loads and
- * reactions, and the stiffness bound against the tangent (finite differences).
+ * reactions, the stiffness bound against the tangent (finite differences), and the bound
+ * of a slack wire folded to zero length.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -459,6 +460,39 @@ static void test_force_balance_row_net(void **state) {
     av_net_release(&net);
 }
 
+/* Two nodes of a slack net can meet (seed 3871 of the property test: the part of a net
+ * above the snow hung free, and a node fell onto the one below it). The wire between them
+ * then has no length and no direction: it carries nothing, and its stiffness bound is that
+ * of every direction, (1 + sqrt 3) / 2 E S / l0 (the largest |n_c| sum_d |n_d| over unit
+ * vectors), finite where the direction d / |d| was 0 / 0. */
+static void test_folded_wire_has_a_bound(void **state) {
+    (void)state;
+    av_net net;
+    net_alloc(&net, 2, 1);
+    net.x0[1][2] = 0.1;
+    net.mass_kg[0] = net.mass_kg[1] = 0.5;
+    add_wire(&net, 0, 0, 1, 2e6);
+    double x[2][3] = {{0.3, 0.2, 0.05}, {0.3, 0.2, 0.05}}, f[2][3], k[2][3], t;
+    av_net_forces(&net, 0.5, (const double(*)[3])x, f, &t);
+    assert_true(t == 0.0);
+    for (int c = 0; c < 3; c++)
+        assert_true(f[0][c] == f[1][c] && isfinite(f[0][c]));
+    av_net_stiffness(&net, (const double(*)[3])x, k);
+    double a = 2e6 / 0.1, bound = 0.5 * (1.0 + sqrt(3.0)) * a;
+    for (int j = 0; j < 2; j++)
+        for (int c = 0; c < 3; c++)
+            assert_true(fabs(k[j][c] - bound) <= 1e-12 * bound);
+    /* and it bounds the wire once it opens taut in any direction: a n_c sum_d |n_d| */
+    for (int i = 0; i < 200; i++) {
+        double th = 0.0157 * i, ph = 0.0421 * i;
+        double n[3] = {sin(th) * cos(ph), sin(th) * sin(ph), cos(th)};
+        double sum = fabs(n[0]) + fabs(n[1]) + fabs(n[2]);
+        for (int c = 0; c < 3; c++)
+            assert_true(a * fabs(n[c]) * sum <= bound * (1.0 + 1e-12));
+    }
+    av_net_release(&net);
+}
+
 int main(void) {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
@@ -468,6 +502,7 @@ int main(void) {
         cmocka_unit_test(test_hanging_chain_stiffness_contrast),
         cmocka_unit_test(test_compressed_wire_carries_nothing),
         cmocka_unit_test(test_force_balance_row_net),
+        cmocka_unit_test(test_folded_wire_has_a_bound),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
