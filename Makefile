@@ -8,8 +8,13 @@ OPT     ?= -O2
 SAN     ?=
 CFLAGS  ?= $(OPT) -g
 CFLAGS  += -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror -Iinclude $(SAN)
-PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+# CHOLMOD (SuiteSparse) has no pkg-config file. GSL's CBLAS calls resolve to OpenBLAS:
+# it stands on the link line in place of libgslcblas (STACK.md), and CHOLMOD uses it too.
+SPARSE_CFLAGS := -I/usr/include/suitesparse
+SPARSE_LIBS   := -lcholmod -lsuitesparseconfig
+PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) openblas 2>/dev/null) $(SPARSE_CFLAGS)
+PKG_LIBS   := $(filter-out -lgslcblas,$(shell pkg-config --libs $(PKGS) 2>/dev/null)) \
+              $(SPARSE_LIBS) $(shell pkg-config --libs openblas 2>/dev/null)
 LDLIBS  += $(PKG_LIBS) -lpthread -lm
 LDFLAGS += $(SAN)
 

@@ -3,7 +3,8 @@
 # Runs as root on a fresh Debian 12 machine (make run, make test, .ci/run).
 set -e
 need="build-essential pkg-config clang-format libmicrohttpd-dev libcjson-dev libsqlite3-dev \
-sqlite3 libgsl-dev libcmocka-dev libssl-dev python3 python3-pytest curl"
+sqlite3 libgsl-dev libcmocka-dev libssl-dev python3 python3-pytest curl \
+libsuitesparse-dev libopenblas-dev"
 [ -n "$AVANET_EXTRA_DEPS" ] && need="$need $AVANET_EXTRA_DEPS"
 missing=""
 for p in $need; do

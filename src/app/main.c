@@ -1,8 +1,10 @@
 /*
  * main.c — build/avanet: dispatch to the sub-commands of API.md.
  */
+#include <cblas.h>
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "avanet/scene.h"
@@ -24,6 +26,10 @@ static int usage(FILE *out) {
 int main(int argc, char **argv) {
     /* GSL's default handler aborts; every GSL status is checked where it is called. */
     gsl_set_error_handler_off();
+    /* One BLAS thread per solve: the daemon's workers are the parallelism, and two of
+     * them each running OpenBLAS's own threads would oversubscribe the cores.
+     * OPENBLAS_NUM_THREADS, when set, is OpenBLAS's to honour. */
+    if (!getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
     if (argc < 2) return usage(stderr);
     const char *cmd = argv[1];
     if (strcmp(cmd, "run") == 0) return av_cmd_run(argc - 1, argv + 1);

@@ -25,6 +25,7 @@
  * section is.
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "model.h"
@@ -44,14 +45,114 @@ static double seen_from(const av_model *m, double xn, double at) {
     return at + remainder(d, w);
 }
 
+/* The nodes in order of their place across the slope (on periodic sides, of their place
+ * within the period), so that those whose sections may reach a cell are found by
+ * bisection instead of a pass over the whole net: a pass per cell made contact cost
+ * cells x nodes, quadratic in a row's length. */
+typedef struct node_index {
+    int n;
+    int *order;   /* node indices, by key */
+    double *key;  /* their keys */
+    int *found;   /* the last query's nodes, ascending */
+    double width; /* the period, 0 on other sides */
+} node_index;
+
+static double index_key(const node_index *ix, double x2) {
+    if (ix->width <= 0.0) return x2;
+    double k = fmod(x2, ix->width);
+    return k < 0.0 ? k + ix->width : k;
+}
+
+static void index_free(node_index *ix) {
+    free(ix->order);
+    free(ix->key);
+    free(ix->found);
+}
+
+/* Builds the index of the nodes at x; on failure (no memory) ix->n is -1 and every query
+ * falls back to all the nodes. */
+static void index_build(const av_model *m, const double (*x)[3], node_index *ix) {
+    int n = m->net.n_nodes;
+    size_t n1 = (size_t)n + 1;
+    *ix = (node_index){-1, malloc(sizeof(int) * n1), malloc(sizeof(double) * n1),
+                       malloc(sizeof(int) * n1),
+                       m->scene->sides == AV_SIDES_PERIODIC ? m->scene->width_m : 0.0};
+    if (!ix->order || !ix->key || !ix->found) return;
+    double *key = malloc(sizeof(double) * n1);
+    if (!key) return;
+    for (int j = 0; j < n; j++) {
+        key[j] = index_key(ix, x[j][1]);
+        ix->order[j] = j;
+    }
+    /* insertion by key: a net's nodes come nearly sorted along each wire row */
+    for (int a = 1; a < n; a++) {
+        int j = ix->order[a], b = a;
+        while (b > 0 && key[ix->order[b - 1]] > key[j]) {
+            ix->order[b] = ix->order[b - 1];
+            b--;
+        }
+        ix->order[b] = j;
+    }
+    for (int a = 0; a < n; a++)
+        ix->key[a] = key[ix->order[a]];
+    free(key);
+    ix->n = n;
+}
+
+static int by_index(const void *a, const void *b) {
+    return *(const int *)a - *(const int *)b;
+}
+
+/* Appends to ix->found the nodes with keys in [lo, hi]. */
+static int index_range(const node_index *ix, double lo, double hi, int nf) {
+    int a = 0, b = ix->n;
+    while (a < b) { /* first key >= lo */
+        int mid = a + (b - a) / 2;
+        if (ix->key[mid] < lo)
+            a = mid + 1;
+        else
+            b = mid;
+    }
+    for (; a < ix->n && ix->key[a] <= hi; a++)
+        ix->found[nf++] = ix->order[a];
+    return nf;
+}
+
+/* Nodes that may lie within reach of x2 = c2 across the slope (a superset: the callers
+ * test each exactly), ascending, into ix->found; returns their count, or -1 when the
+ * index could not be built (then every node is a candidate). */
+static int index_near(const node_index *ix, double c2, double reach) {
+    if (ix->n < 0) return -1;
+    reach += 1e-6 + 1e-12 * fabs(c2);
+    int nf = 0;
+    if (ix->width <= 0.0 || 2.0 * reach >= ix->width) {
+        if (ix->width > 0.0) return -1;
+        nf = index_range(ix, c2 - reach, c2 + reach, 0);
+    } else {
+        double k = index_key(ix, c2), lo = k - reach, hi = k + reach;
+        nf = index_range(ix, fmax(lo, 0.0), fmin(hi, ix->width), 0);
+        if (lo < 0.0) nf = index_range(ix, lo + ix->width, ix->width, nf);
+        if (hi > ix->width) nf = index_range(ix, 0.0, hi - ix->width, nf);
+        qsort(ix->found, (size_t)nf, sizeof(int), by_index);
+        int out = 0; /* a key near 0 or w may be found twice */
+        for (int i = 0; i < nf; i++)
+            if (out == 0 || ix->found[out - 1] != ix->found[i]) ix->found[out++] = ix->found[i];
+        return out;
+    }
+    qsort(ix->found, (size_t)nf, sizeof(int), by_index);
+    return nf;
+}
+
 /* Node whose section holds the point (c2, c3), the nearest where sections overlap; -1 if
  * none. Ties (within a nanometre) go to the node nearer the middle of the snowpack, then
  * the lower one, so that a symmetric design stays symmetric. */
-static int owner_at(const av_model *m, double c2, double c3, const double (*x)[3]) {
+static int owner_at(const av_model *m, const node_index *ix, double c2, double c3,
+                    const double (*x)[3]) {
     double half = 0.5 * m->scene->net.contact_size_m, mid = 0.5 * m->scene->width_m;
     double best = INFINITY;
-    int owner = -1;
-    for (int j = 0; j < m->net.n_nodes; j++) {
+    int owner = -1, nf = index_near(ix, c2, half + AV_CONTACT_EPS_M);
+    for (int q = 0; q < (nf < 0 ? m->net.n_nodes : nf); q++) {
+        int j = nf < 0 ? q : ix->found[q];
         double xj = seen_from(m, x[j][1], c2), d2 = fabs(xj - c2), d3 = fabs(x[j][2] - c3);
         if (d2 > half + AV_CONTACT_EPS_M || d3 > half + AV_CONTACT_EPS_M) continue;
         double d = sqrt(d2 * d2 + d3 * d3);
@@ -69,8 +170,8 @@ static int owner_at(const av_model *m, double c2, double c3, const double (*x)[3
     return owner;
 }
 
-static int owner_of(const av_model *m, int c, const double (*x)[3]) {
-    return owner_at(m, av_cell_x2(m, c), av_cell_x3(m, c), x);
+static int owner_of(const av_model *m, const node_index *ix, int c, const double (*x)[3]) {
+    return owner_at(m, ix, av_cell_x2(m, c), av_cell_x3(m, c), x);
 }
 
 /* Nodes whose sections may reach one cell: far more than any net has there. */
@@ -116,7 +217,7 @@ static int clip(double (*p)[2], int n, double a, double b, double c) {
  * the snow of its part of the section, not the whole cells whose centres fall in it
  * (between one cell less and one more as the grid slides under the nodes). Beyond
  * AV_TIE_MAX nodes the smallest shares go to j. */
-static void tie_cell(const av_model *m, int c, int j, av_tie *t) {
+static void tie_cell(const av_model *m, const node_index *ix, int c, int j, av_tie *t) {
     const double(*x)[3] = (const double(*)[3])m->x;
     double half = 0.5 * m->scene->net.contact_size_m, h2 = 0.5 * m->w_e,
            h3 = 0.5 * m->row_h[c % m->n3];
@@ -124,7 +225,9 @@ static void tie_cell(const av_model *m, int c, int j, av_tie *t) {
     /* j first: a cell far wider than the mesh reaches more nodes than are looked at */
     int cand[AV_CANDIDATES] = {j}, nc = 1;
     double cx[AV_CANDIDATES] = {seen_from(m, x[j][1], c2)}; /* their x2 seen from the cell */
-    for (int k = 0; k < m->net.n_nodes && nc < AV_CANDIDATES; k++) {
+    int nf = index_near(ix, c2, half + h2);
+    for (int q = 0; q < (nf < 0 ? m->net.n_nodes : nf) && nc < AV_CANDIDATES; q++) {
+        int k = nf < 0 ? q : ix->found[q];
         double xk = seen_from(m, x[k][1], c2);
         if (k != j && fabs(xk - c2) < half + h2 && fabs(x[k][2] - c3) < half + h3) {
             cx[nc] = xk;
@@ -249,16 +352,18 @@ void av_contact_refresh(av_model *m) {
     if (!m->has_net) return;
     double t0 = av_now();
     double L = m->scene->length_m;
+    node_index ix;
+    index_build(m, (const double(*)[3])m->x, &ix);
     for (int c = 0; c < m->n_cells; c++) {
         if (m->blocked[c] == 1) continue; /* upstream of a pole */
-        int j = owner_of(m, c, (const double(*)[3])m->x);
+        int j = owner_of(m, &ix, c, (const double(*)[3])m->x);
         int same = j >= 0 && j == m->cell_node[c];
         double front = L + m->u[c], x1 = 0.0;
         if (j >= 0 && !m->net.fixed[j]) {
             /* a cell in contact stays on the points of the net it met: its shares are those
              * of that moment (re-shared as the nodes move, its front would jump to another
              * point of the net, an impulse to the dynamic integrator) */
-            if (!(same && m->contact[c] == AV_CELL_TOUCH)) tie_cell(m, c, j, &m->tie[c]);
+            if (!(same && m->contact[c] == AV_CELL_TOUCH)) tie_cell(m, &ix, c, j, &m->tie[c]);
             x1 = av_contact_x1(m, c, (const double(*)[3])m->x);
         }
         if (j < 0) {
@@ -282,6 +387,7 @@ void av_contact_refresh(av_model *m) {
         }
         m->cell_node[c] = j;
     }
+    index_free(&ix);
     section_faces(m, 1);
     m->fx_time[AV_FX_CONTACT] += av_now() - t0;
 }
@@ -314,7 +420,10 @@ int av_contact_update(av_model *m, const double *cell_force) {
 int av_contact_cells_under(const av_model *m) {
     if (!m->has_net) return 0;
     int n = 0;
+    node_index ix;
+    index_build(m, (const double(*)[3])m->x, &ix);
     for (int c = 0; c < m->n_cells; c++)
-        if (m->blocked[c] != 1 && owner_of(m, c, (const double(*)[3])m->x) >= 0) n++;
+        if (m->blocked[c] != 1 && owner_of(m, &ix, c, (const double(*)[3])m->x) >= 0) n++;
+    index_free(&ix);
     return n;
 }

@@ -234,10 +234,29 @@ typedef struct av_step_stats {
     int broken;          /* bonds broken in the step */
 } av_step_stats;
 
-/* Scratch an integrator needs, sized for the largest number of unknowns. */
+/* sparse.c: the tangent as one sparse symmetric matrix and its Cholesky factor (CHOLMOD).
+ * Usage: pattern_begin, pattern_add for every coupling, pattern_end (analyses a new
+ * pattern, keeps the factor of an unchanged one); then per factorisation zero, add,
+ * factor; then solve. Errors: AV_ENOMEM; AV_ENOCONV from add for a pair outside the
+ * pattern, from factor for a matrix that is not positive definite, from solve without a
+ * factor. One per solver: never shared between threads. */
+typedef struct av_sparse av_sparse;
+av_sparse *av_sparse_new(void); /* NULL when out of memory */
+void av_sparse_free(av_sparse *s);
+void av_sparse_pattern_begin(av_sparse *s, int n);
+int av_sparse_pattern_add(av_sparse *s, int i, int j);
+int av_sparse_pattern_end(av_sparse *s);
+void av_sparse_zero(av_sparse *s);
+int av_sparse_add(av_sparse *s, int i, int j, double v);
+int av_sparse_factor(av_sparse *s);
+int av_sparse_solve(av_sparse *s, const double *r, double *x);
+
+/* Scratch an integrator needs, sized for the largest number of unknowns, and the tangent's
+ * sparse factor (made by the first Newton solve, kept while the pattern holds). */
 typedef struct av_work {
     double *x, *r, *cell_f, *k, *v, *mass;
     int cap;
+    av_sparse *sparse;
 } av_work;
 
 int av_work_init(av_work *w, const av_model *m);
@@ -247,7 +266,7 @@ void av_work_release(av_work *w);
 int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, char *msg,
                         size_t msg_len);
 
-/* newton.c: Newton iterations with the banded tangent on the step's equilibrium, from
+/* newton.c: Newton iterations with the sparse tangent on the step's equilibrium, from
  * w->x. AV_OK when the largest out-of-balance force is below tol * force_scale; AV_ENOCONV
  * when it cannot get there (w->x is then the best state found). */
 int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual);

@@ -4,22 +4,10 @@
  * wires (axial plus geometric stiffness of taut wires), contacts through the shared
  * unknowns — is symmetric and, regularised, positive definite.
  *
- * It is solved by block elimination, not as one band: a wire spans 0.25-0.5 m across the
- * slope, so with cells and nodes in one order across the slope the band would hold every
- * cell of that span and the factorisation would cost cells x (cells across a wire)^2.
- * The unknowns fall into three parts:
- *   - snow: free cells not tied to a node, ordered across the slope (band ~ n3, the rows);
- *   - net: node unknowns not coupled to a snow cell, ordered by the node's place (band:
- *     the node unknowns within a wire's span);
- *   - links: node unknowns a free cell pushes on (a tied cell's face to its free
- *     neighbour), and cells coupled across a periodic side, which would span the band.
- * Snow and net do not couple each other, so with L L^T the banded Cholesky of each part
- * and W = L^-1 B its coupling to the links, the links solve the dense Schur complement
- * S = C - W_snow^T W_snow - W_net^T W_net (only links a part touches need a solve), and
- * each part is back-substituted. The snow block and its W stay the same while the bond
- * law is linear, no ground face changes between stick and slip and lambda stays put, so
- * each part keeps its factor while the entries its block and coupling are assembled from
- * are bitwise the same: the iterates are those of a fresh factorisation.
+ * It is assembled as one sparse symmetric matrix over all the unknowns, periodic couplings
+ * and the wires of a slack net included, and factored by sparse Cholesky (sparse.c,
+ * CHOLMOD): the factor's fill follows the structure, so a row of barriers costs in
+ * proportion to its length.
  *
  * A cable net has no stiffness across a slack wire, so the tangent is regularised in the
  * Levenberg-Marquardt way with the stiffness bound of dynamic relaxation: K + lambda D,
@@ -30,10 +18,6 @@
  * The paper stencil's residual has no symmetric Jacobian; for it each iteration first tries
  * a step on that Jacobian, by GMRES preconditioned with the factor above (below).
  */
-#include <gsl/gsl_blas.h>
-#include <gsl/gsl_cblas.h>
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_linalg.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,16 +31,6 @@
 #define AV_NEWTON_LAMBDA0 1e-8
 #define AV_NEWTON_LAMBDA_MAX 1e3
 #define AV_NEWTON_BACKTRACK 12
-
-typedef struct keyed {
-    double x2; /* place across the slope */
-    int dof;
-} keyed;
-
-static int by_place(const void *a, const void *b) {
-    const keyed *ka = a, *kb = b;
-    return ka->x2 < kb->x2 ? -1 : ka->x2 > kb->x2 ? 1 : ka->dof - kb->dof;
-}
 
 /* Calls f(ctx, i, j, value) for every coupling of the tangent (both triangles' upper half
  * given once, i != j meaning the pair (i, j) and (j, i)). */
@@ -131,344 +105,50 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx, int slack_too) {
     }
 }
 
-enum { PART_SNOW, PART_NET, PART_LINK };
-
-/* Entries of the tangent in the order they were assembled (duplicates add up): equal
- * lists give bitwise equal matrices, so a list tells whether a factor still holds at the
- * cost of the entries, not of the band. */
-typedef struct entries {
-    int len, cap;
-    int *row, *col;
-    double *v;
-} entries;
-
-/* One banded part: its unknowns in band order, the banded Cholesky factor of its
- * regularised block and, one row per link it touches, (L^-1 B)^T of its coupling B. */
-typedef struct part {
-    int n;
-    int *dof;            /* unknown at each band position */
-    gsl_matrix *ab;      /* the factor of `last`'s block (room for the widest band seen) */
-    int factored;        /* ab, wt and g belong to last and blast */
-    entries cur, last;   /* the block: (band position, band position, value), row <= col */
-    entries bcur, blast; /* its coupling: (band position, link, value) */
-    int nc;              /* links the part couples to */
-    int *link;           /* link of each row of wt */
-    int *slot;           /* row of wt of each link, -1 if none */
-    gsl_matrix *wt;      /* nc x n */
-    gsl_matrix *g;       /* W^T W, lower triangle */
-    double *z, *t;       /* scratch: n, nc */
-} part;
-
-typedef struct tangent {
-    unsigned char *kind; /* PART_* of each unknown */
-    int *idx;            /* its position in its part, or its link index */
-    double *x2;          /* its place across the slope */
-    double half_width;
-    part part[2];
-    int n_link;
-    int *link_dof;
-    gsl_matrix *s; /* links' block, then its Schur complement and its factor */
-    gsl_vector *xs;
+/* The tangent's pattern or its values, through visit_tangent. */
+typedef struct assembly {
+    av_sparse *s;
     int err;
-} tangent;
+} assembly;
 
-static void entries_add(tangent *t, entries *e, int row, int col, double v) {
-    if (e->len == e->cap) {
-        int cap = e->cap ? 2 * e->cap : 256;
-        int *r = realloc(e->row, sizeof(int) * (size_t)cap);
-        if (r) e->row = r;
-        int *c = realloc(e->col, sizeof(int) * (size_t)cap);
-        if (c) e->col = c;
-        double *x = realloc(e->v, sizeof(double) * (size_t)cap);
-        if (x) e->v = x;
-        if (!r || !c || !x) {
-            t->err = AV_ENOMEM;
-            return;
-        }
-        e->cap = cap;
-    }
-    e->row[e->len] = row;
-    e->col[e->len] = col;
-    e->v[e->len++] = v;
-}
-
-static int entries_same(const entries *a, const entries *b) {
-    size_t n = (size_t)a->len;
-    return a->len == b->len && (n == 0 || (!memcmp(a->row, b->row, sizeof(int) * n) &&
-                                           !memcmp(a->col, b->col, sizeof(int) * n) &&
-                                           !memcmp(a->v, b->v, sizeof(double) * n)));
-}
-
-static void entries_swap(entries *a, entries *b) {
-    entries c = *a;
-    *a = *b;
-    *b = c;
-}
-
-static void entries_free(entries *e) {
-    free(e->row);
-    free(e->col);
-    free(e->v);
-}
-
-static void part_free(part *pt) {
-    if (pt->ab) gsl_matrix_free(pt->ab);
-    if (pt->wt) gsl_matrix_free(pt->wt);
-    if (pt->g) gsl_matrix_free(pt->g);
-    entries_free(&pt->cur);
-    entries_free(&pt->last);
-    entries_free(&pt->bcur);
-    entries_free(&pt->blast);
-    free(pt->dof);
-    free(pt->link);
-    free(pt->slot);
-    free(pt->z);
-    free(pt->t);
-}
-
-static void tangent_free(tangent *t) {
-    for (int q = 0; q < 2; q++)
-        part_free(&t->part[q]);
-    if (t->s) gsl_matrix_free(t->s);
-    if (t->xs) gsl_vector_free(t->xs);
-    free(t->kind);
-    free(t->idx);
-    free(t->x2);
-    free(t->link_dof);
-}
-
-/* A node unknown a free cell pushes on becomes a link, so that snow and net do not couple;
- * so does the right-hand end of a coupling longer than half the width (the periodic wrap),
- * which would make its part's band as wide as the part. */
-static void classify(void *ctx, int i, int j, double v) {
+static void pattern_entry(void *ctx, int i, int j, double v) {
     (void)v;
-    tangent *t = ctx;
-    if (i == j) return;
-    if (t->kind[i] == PART_SNOW && t->kind[j] == PART_NET) t->kind[j] = PART_LINK;
-    if (t->kind[j] == PART_SNOW && t->kind[i] == PART_NET) t->kind[i] = PART_LINK;
-    if (fabs(t->x2[i] - t->x2[j]) > t->half_width) t->kind[t->x2[i] > t->x2[j] ? i : j] = PART_LINK;
+    assembly *as = ctx;
+    if (av_sparse_pattern_add(as->s, i, j) != AV_OK) as->err = AV_ENOMEM;
 }
 
-static void accumulate(void *ctx, int i, int j, double v) {
-    tangent *t = ctx;
-    int qi = t->kind[i], qj = t->kind[j], a = t->idx[i], b = t->idx[j];
-    if (qi == PART_LINK && qj == PART_LINK) {
-        *gsl_matrix_ptr(t->s, (size_t)(a > b ? a : b), (size_t)(a > b ? b : a)) += v;
-    } else if (qi == PART_LINK) {
-        entries_add(t, &t->part[qj].bcur, b, a, v);
-    } else if (qj == PART_LINK) {
-        entries_add(t, &t->part[qi].bcur, a, b, v);
-    } else if (qi == qj) {
-        entries_add(t, &t->part[qi].cur, a < b ? a : b, a < b ? b : a, v);
-    } else {
-        t->err = AV_ENOCONV; /* snow coupled to net: classify() missed a coupling */
-    }
+static void value_entry(void *ctx, int i, int j, double v) {
+    assembly *as = ctx;
+    if (av_sparse_add(as->s, i, j, v) != AV_OK) as->err = AV_ENOCONV;
 }
 
-/* The parts of the unknowns and their orders (fixed for the solve: the unknowns and their
- * couplings change only with the contacts, between solves). */
-static int order(av_model *m, tangent *t) {
-    int n = m->n_dof;
-    size_t n1 = (size_t)(n + 1);
-    t->kind = malloc(n1);
-    t->idx = malloc(sizeof(int) * n1);
-    t->x2 = malloc(sizeof(double) * n1);
-    t->link_dof = malloc(sizeof(int) * n1);
-    keyed *k = malloc(sizeof(keyed) * n1);
-    int rc = AV_ENOMEM;
-    if (!t->kind || !t->idx || !t->x2 || !t->link_dof || !k) goto done;
-    for (int i = 0; i < n; i++) {
-        t->kind[i] = PART_SNOW;
-        t->x2[i] = 0.0;
-    }
-    for (int c = 0; c < m->n_cells; c++)
-        if (m->cell_dof[c] >= 0) t->x2[m->cell_dof[c]] = av_cell_x2(m, c);
-    if (m->has_net) {
-        for (int j = 0; j < m->net.n_nodes; j++)
-            for (int d = 0; d < 3; d++)
-                if (m->node_dof[j][d] >= 0) {
-                    t->kind[m->node_dof[j][d]] = PART_NET;
-                    t->x2[m->node_dof[j][d]] = m->x[j][1];
-                }
-    }
-    t->half_width = 0.5 * m->n2 * m->w_e;
-    visit_tangent(m, classify, t, 1);
-    t->n_link = 0;
-    for (int i = 0; i < n; i++)
-        if (t->kind[i] == PART_LINK) {
-            t->idx[i] = t->n_link;
-            t->link_dof[t->n_link++] = i;
-        }
-    size_t nl1 = (size_t)t->n_link + 1;
-    for (int q = 0; q < 2; q++) {
-        part *pt = &t->part[q];
-        for (int i = 0; i < n; i++)
-            if (t->kind[i] == q) k[pt->n++] = (keyed){t->x2[i], i};
-        qsort(k, (size_t)pt->n, sizeof(keyed), by_place);
-        pt->dof = malloc(sizeof(int) * ((size_t)pt->n + 1));
-        pt->z = malloc(sizeof(double) * ((size_t)pt->n + 1));
-        pt->link = malloc(sizeof(int) * nl1);
-        pt->slot = malloc(sizeof(int) * nl1);
-        pt->t = malloc(sizeof(double) * nl1);
-        if (!pt->dof || !pt->z || !pt->link || !pt->slot || !pt->t) goto done;
-        for (int s = 0; s < pt->n; s++) {
-            pt->dof[s] = k[s].dof;
-            t->idx[k[s].dof] = s;
-        }
-    }
-    if (t->n_link > 0) {
-        t->s = gsl_matrix_alloc((size_t)t->n_link, (size_t)t->n_link);
-        t->xs = gsl_vector_alloc((size_t)t->n_link);
-        if (!t->s || !t->xs) goto done;
-    }
-    rc = AV_OK;
-done:
-    free(k);
-    return rc;
+/* The pattern of every coupling the solve can meet (the unknowns and their couplings
+ * change only with the contacts, between solves), analysed if it is new. */
+static int tangent_pattern(av_model *m, av_work *w) {
+    if (!w->sparse && !(w->sparse = av_sparse_new())) return AV_ENOMEM;
+    assembly as = {w->sparse, AV_OK};
+    av_sparse_pattern_begin(as.s, m->n_dof);
+    visit_tangent(m, pattern_entry, &as, 1);
+    return as.err != AV_OK ? as.err : av_sparse_pattern_end(as.s);
 }
 
-/* L y = x (or L^T y = x) in place, L the part's banded factor, x from position k on (the
- * entries before it being zero, so are y's). */
-static void band_tri(const part *pt, CBLAS_TRANSPOSE_t trans, double *x, int k) {
-    const gsl_matrix *ab = pt->ab;
-    cblas_dtbsv(CblasColMajor, CblasLower, trans, CblasNonUnit, pt->n - k, (int)ab->size2 - 1,
-                ab->data + (size_t)k * ab->tda, (int)ab->tda, x + k, 1);
-}
-
-/* Factor the part's block and form W = L^-1 B and W^T W, unless the block and the coupling
- * are those of the factor already held. */
-static int part_factor(part *pt, int n_link) {
-    if (pt->n == 0) return AV_OK;
-    if (pt->factored && entries_same(&pt->cur, &pt->last) && entries_same(&pt->bcur, &pt->blast))
-        return AV_OK;
-    entries_swap(&pt->cur, &pt->last);
-    entries_swap(&pt->bcur, &pt->blast);
-    pt->factored = 0;
-    const entries *e = &pt->last, *b = &pt->blast;
-    int p = 0;
-    for (int i = 0; i < e->len; i++)
-        if (e->col[i] - e->row[i] > p) p = e->col[i] - e->row[i];
-    if (pt->ab && pt->ab->size2 < (size_t)p + 1) {
-        gsl_matrix_free(pt->ab);
-        pt->ab = NULL;
-    }
-    if (!pt->ab) pt->ab = gsl_matrix_alloc((size_t)pt->n, (size_t)p + 1);
-    if (!pt->ab) return AV_ENOMEM;
-    gsl_matrix_set_zero(pt->ab);
-    for (int i = 0; i < e->len; i++)
-        *gsl_matrix_ptr(pt->ab, (size_t)e->row[i], (size_t)(e->col[i] - e->row[i])) += e->v[i];
-    if (gsl_linalg_cholesky_band_decomp(pt->ab) != GSL_SUCCESS) return AV_ENOCONV;
-    for (int l = 0; l < n_link; l++)
-        pt->slot[l] = -1;
-    pt->nc = 0;
-    for (int i = 0; i < b->len; i++)
-        if (pt->slot[b->col[i]] < 0) {
-            pt->slot[b->col[i]] = pt->nc;
-            pt->link[pt->nc++] = b->col[i];
-        }
-    if (pt->nc > 0) {
-        if (!pt->wt || pt->wt->size1 != (size_t)pt->nc) {
-            if (pt->wt) gsl_matrix_free(pt->wt);
-            if (pt->g) gsl_matrix_free(pt->g);
-            pt->wt = gsl_matrix_alloc((size_t)pt->nc, (size_t)pt->n);
-            pt->g = gsl_matrix_alloc((size_t)pt->nc, (size_t)pt->nc);
-            if (!pt->wt || !pt->g) {
-                if (pt->wt) gsl_matrix_free(pt->wt);
-                pt->wt = NULL;
-                return AV_ENOMEM;
-            }
-        }
-        gsl_matrix_set_zero(pt->wt);
-        for (int i = 0; i < b->len; i++)
-            *gsl_matrix_ptr(pt->wt, (size_t)pt->slot[b->col[i]], (size_t)b->row[i]) += b->v[i];
-        for (int a = 0; a < pt->nc; a++) {
-            double *row = gsl_matrix_ptr(pt->wt, (size_t)a, 0);
-            int k = 0;
-            while (k < pt->n && row[k] == 0.0)
-                k++;
-            if (k < pt->n) band_tri(pt, CblasNoTrans, row, k);
-        }
-        gsl_blas_dsyrk(CblasLower, CblasNoTrans, 1.0, pt->wt, 0.0, pt->g);
-    }
-    pt->factored = 1;
-    return AV_OK;
-}
-
-/* Assemble and factor K + lambda D at the current trial: each part's banded factor, then
- * the links' Schur complement and its Cholesky factor. */
-static int tangent_factor(av_model *m, av_work *w, tangent *t, double lambda) {
-    for (int q = 0; q < 2; q++)
-        t->part[q].cur.len = t->part[q].bcur.len = 0;
-    if (t->s) gsl_matrix_set_zero(t->s);
-    t->err = AV_OK;
-    visit_tangent(m, accumulate, t, 0);
+/* Assemble and factor K + lambda D at the current trial. */
+static int tangent_factor(av_model *m, av_work *w, double lambda) {
+    assembly as = {w->sparse, AV_OK};
+    av_sparse_zero(as.s);
+    visit_tangent(m, value_entry, &as, 0);
     av_dof_stiffness(m, w->x, w->k);
-    for (int i = 0; i < m->n_dof; i++) {
-        int a = t->idx[i];
-        if (t->kind[i] == PART_LINK)
-            *gsl_matrix_ptr(t->s, (size_t)a, (size_t)a) += lambda * w->k[i];
-        else
-            entries_add(t, &t->part[t->kind[i]].cur, a, a, lambda * w->k[i]);
-    }
-    if (t->err != AV_OK) return t->err;
-    for (int q = 0; q < 2; q++) {
-        part *pt = &t->part[q];
-        int rc = part_factor(pt, t->n_link);
-        if (rc != AV_OK) return rc;
-        /* the Schur complement's lower triangle */
-        for (int a = 0; a < pt->nc; a++)
-            for (int c = 0; c <= a; c++) {
-                size_t la = (size_t)pt->link[a], lc = (size_t)pt->link[c];
-                *gsl_matrix_ptr(t->s, la > lc ? la : lc, la > lc ? lc : la) -=
-                    gsl_matrix_get(pt->g, (size_t)a, (size_t)c);
-            }
-    }
-    /* the factorisation reads the lower triangle only */
-    if (t->n_link > 0 && gsl_linalg_cholesky_decomp1(t->s) != GSL_SUCCESS) return AV_ENOCONV;
-    return AV_OK;
+    for (int i = 0; i < m->n_dof; i++)
+        value_entry(&as, i, i, lambda * w->k[i]);
+    return as.err != AV_OK ? as.err : av_sparse_factor(as.s);
 }
 
 /* Solve (K + lambda D) dx = r with the factor held; dx into step. */
-static int tangent_apply(const av_model *m, tangent *t, const double *r, double *step) {
-    /* forward: z = L^-1 r of each part; the links' right-hand side less W^T z */
-    for (int l = 0; l < t->n_link; l++)
-        gsl_vector_set(t->xs, (size_t)l, r[t->link_dof[l]]);
-    for (int q = 0; q < 2; q++) {
-        part *pt = &t->part[q];
-        if (pt->n == 0) continue;
-        for (int s = 0; s < pt->n; s++)
-            pt->z[s] = r[pt->dof[s]];
-        band_tri(pt, CblasNoTrans, pt->z, 0);
-        if (pt->nc == 0) continue;
-        gsl_vector_view z = gsl_vector_view_array(pt->z, (size_t)pt->n);
-        gsl_vector_view tv = gsl_vector_view_array(pt->t, (size_t)pt->nc);
-        gsl_blas_dgemv(CblasNoTrans, 1.0, pt->wt, &z.vector, 0.0, &tv.vector);
-        for (int a = 0; a < pt->nc; a++)
-            *gsl_vector_ptr(t->xs, (size_t)pt->link[a]) -= pt->t[a];
-    }
-    if (t->n_link > 0) {
-        if (gsl_linalg_cholesky_svx(t->s, t->xs) != GSL_SUCCESS) return AV_ENOCONV;
-        for (int l = 0; l < t->n_link; l++)
-            step[t->link_dof[l]] = gsl_vector_get(t->xs, (size_t)l);
-    }
-    /* back: each part's unknowns from L^T x = z - W x_links */
-    for (int q = 0; q < 2; q++) {
-        part *pt = &t->part[q];
-        if (pt->n == 0) continue;
-        if (pt->nc > 0) {
-            for (int a = 0; a < pt->nc; a++)
-                pt->t[a] = gsl_vector_get(t->xs, (size_t)pt->link[a]);
-            gsl_vector_view z = gsl_vector_view_array(pt->z, (size_t)pt->n);
-            gsl_vector_view tv = gsl_vector_view_array(pt->t, (size_t)pt->nc);
-            gsl_blas_dgemv(CblasTrans, -1.0, pt->wt, &tv.vector, 1.0, &z.vector);
-        }
-        band_tri(pt, CblasTrans, pt->z, 0);
-        for (int s = 0; s < pt->n; s++)
-            step[pt->dof[s]] = pt->z[s];
-    }
-    for (int i = 0; i < m->n_dof; i++)
-        if (!isfinite(step[i])) return AV_ENOCONV;
-    return AV_OK;
+static int tangent_apply(const av_model *m, av_work *w, const double *r, double *step) {
+    int rc = av_sparse_solve(w->sparse, r, step);
+    for (int i = 0; rc == AV_OK && i < m->n_dof; i++)
+        if (!isfinite(step[i])) rc = AV_ENOCONV;
+    return rc;
 }
 
 static double norm2(const double *r, int n) {
@@ -554,9 +234,9 @@ static int jacobian_times(av_model *m, av_work *w, krylov *k, const double *z, d
 }
 
 /* J step = r (w->r at w->x) by right-preconditioned GMRES, the factor of K + lambda D held
- * in t; the step into k->step. The model's trial is left near w->x: the caller evaluates
+ * in w->sparse; the step into k->step. The model's trial is left near w->x: the caller evaluates
  * again. */
-static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
+static int gmres_step(av_model *m, av_work *w, krylov *k) {
     int n = m->n_dof, dim = 0;
     double h[AV_GMRES_DIM + 1][AV_GMRES_DIM], cs[AV_GMRES_DIM], sn[AV_GMRES_DIM];
     double g[AV_GMRES_DIM + 1], y[AV_GMRES_DIM];
@@ -568,7 +248,7 @@ static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
     g[0] = beta;
     for (int j = 0; j < AV_GMRES_DIM; j++) {
         double *vj = k->v + (size_t)j * (size_t)n, *vn = vj + n;
-        int rc = tangent_apply(m, t, vj, k->z);
+        int rc = tangent_apply(m, w, vj, k->z);
         if (rc == AV_OK) rc = jacobian_times(m, w, k, k->z, vn);
         if (rc != AV_OK) return rc;
         for (int i = 0; i <= j; i++) {
@@ -610,7 +290,7 @@ static int gmres_step(av_model *m, av_work *w, tangent *t, krylov *k) {
             sum += k->v[(size_t)i * (size_t)n + (size_t)p] * y[i];
         k->s[p] = sum;
     }
-    return tangent_apply(m, t, k->s, k->step);
+    return tangent_apply(m, w, k->s, k->step);
 }
 
 /* Potential of a face's shear over the step, 2 d A * integral of sigma from 0 to eps:
@@ -705,7 +385,6 @@ static int backtrack(av_model *m, av_work *w, const double *x0, const double *st
 int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual) {
     int n = m->n_dof, rc = AV_OK;
     int paper = m->scene->stencil == AV_STENCIL_PAPER;
-    tangent t = {0};
     krylov kr = {0};
     double *step = malloc(sizeof(double) * (size_t)(n + 1));
     double *x0 = malloc(sizeof(double) * (size_t)(n + 1));
@@ -713,7 +392,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         rc = AV_ENOMEM;
         goto cleanup;
     }
-    rc = order(m, &t);
+    rc = tangent_pattern(m, w);
     if (rc != AV_OK) goto cleanup;
     rc = av_dof_residual(m, w->x, w->r, w->cell_f);
     if (rc != AV_OK) goto cleanup;
@@ -731,8 +410,8 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             break;
         }
         ++*iterations;
-        int src = tangent_factor(m, w, &t, lambda);
-        if (src == AV_OK) src = tangent_apply(m, &t, w->r, step);
+        int src = tangent_factor(m, w, lambda);
+        if (src == AV_OK) src = tangent_apply(m, w, w->r, step);
         if (src == AV_ENOMEM) {
             rc = src;
             break;
@@ -748,7 +427,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         double slope = src == AV_OK ? dot(step, w->r, n) : 0.0, rnew = INFINITY;
         int accepted = 0;
         if (src == AV_OK && paper) {
-            int grc = gmres_step(m, w, &t, &kr);
+            int grc = gmres_step(m, w, &kr);
             if (grc == AV_ENOMEM) {
                 rc = grc;
                 break;
@@ -772,7 +451,6 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         if (lambda > AV_NEWTON_LAMBDA_MAX) break;
     }
 cleanup:
-    tangent_free(&t);
     krylov_free(&kr);
     free(step);
     free(x0);

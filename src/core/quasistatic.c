@@ -44,6 +44,7 @@ void av_work_release(av_work *w) {
     free(w->v);
     free(w->mass);
     free(w->cell_f);
+    av_sparse_free(w->sparse);
     memset(w, 0, sizeof *w);
 }
 

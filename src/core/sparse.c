@@ -1,0 +1,193 @@
+/*
+ * sparse.c — the scene's symmetric tangent as one sparse matrix and its Cholesky factor
+ * (DESIGN.md section 6, "known remedies": the Newton step solves (K + lambda D) dx = r).
+ *
+ * CHOLMOD (SuiteSparse) does the work: a supernodal L L^T with its own fill-reducing
+ * ordering (AMD or METIS, whichever fills less). The matrix keeps its lower triangle in
+ * compressed columns (CHOLMOD then transposes it once per factorisation, not twice). Its pattern is
+ * given once per set of unknowns (the contacts change it, between solves) and analysed only when it
+ * differs from the pattern analysed last; values are then added entry by entry into that pattern,
+ * and a factorisation whose values are bitwise those of the factor held is skipped (linear bonds,
+ * no ground face changing between stick and slip, the same regularisation): the solve is that of a
+ * fresh factor.
+ *
+ * One av_sparse, with its own cholmod_common, belongs to one solver's scratch (av_work):
+ * never shared between threads.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include <cholmod.h>
+
+#include "model.h"
+
+struct av_sparse {
+    cholmod_common c;
+    int started;
+    int n;                /* unknowns of the pattern being built or held */
+    long len, cap;        /* pairs (i <= j) collected for the next pattern */
+    int (*pair)[2];       /* pairs as (row, column), row >= column */
+    int *cp, *ci;         /* the pairs' pattern in compressed columns */
+    cholmod_sparse *a;    /* the matrix: lower triangle, sorted columns */
+    cholmod_factor *l;    /* its symbolic analysis, then its numeric factor */
+    double *factored;     /* the values l was factored from, NULL if none */
+    cholmod_dense *b, *x; /* right-hand side and solution */
+    cholmod_dense *y, *e; /* cholmod_solve2's workspace */
+};
+
+av_sparse *av_sparse_new(void) {
+    av_sparse *s = calloc(1, sizeof *s);
+    if (!s) return NULL;
+    if (!cholmod_start(&s->c)) {
+        free(s);
+        return NULL;
+    }
+    s->started = 1;
+    s->c.print = 0; /* the solver library writes nothing: statuses are returned */
+    s->c.supernodal = CHOLMOD_SIMPLICIAL;
+    s->c.final_ll = 1;
+    s->c.quick_return_if_not_posdef = 1;
+    return s;
+}
+
+static void drop_matrix(av_sparse *s) {
+    cholmod_free_sparse(&s->a, &s->c);
+    cholmod_free_factor(&s->l, &s->c);
+    cholmod_free_dense(&s->b, &s->c);
+    cholmod_free_dense(&s->x, &s->c);
+    cholmod_free_dense(&s->y, &s->c);
+    cholmod_free_dense(&s->e, &s->c);
+    free(s->factored);
+    s->factored = NULL;
+}
+
+void av_sparse_free(av_sparse *s) {
+    if (!s) return;
+    drop_matrix(s);
+    free(s->pair);
+    free(s->cp);
+    free(s->ci);
+    if (s->started) cholmod_finish(&s->c);
+    free(s);
+}
+
+void av_sparse_pattern_begin(av_sparse *s, int n) {
+    s->n = n;
+    s->len = 0;
+}
+
+int av_sparse_pattern_add(av_sparse *s, int i, int j) {
+    if (s->len == s->cap) {
+        long cap = s->cap ? 2 * s->cap : 4096;
+        int(*p)[2] = realloc(s->pair, sizeof *p * (size_t)cap);
+        if (!p) return AV_ENOMEM;
+        s->pair = p;
+        s->cap = cap;
+    }
+    s->pair[s->len][0] = i > j ? i : j;
+    s->pair[s->len++][1] = i > j ? j : i;
+    return AV_OK;
+}
+
+static int by_row(const void *pa, const void *pb) {
+    int a = *(const int *)pa, b = *(const int *)pb;
+    return (a > b) - (a < b);
+}
+
+/* The collected pairs as compressed columns into s->cp, s->ci (sorted, unique, the diagonal
+ * included): a counting sort by column, then each column's rows sorted. */
+static int compress(av_sparse *s) {
+    int n = s->n;
+    long total = s->len + n;
+    int *cp = realloc(s->cp, sizeof(int) * ((size_t)n + 2));
+    if (cp) s->cp = cp;
+    int *ci = cp ? realloc(s->ci, sizeof(int) * (size_t)(total + 1)) : NULL;
+    if (!ci) return AV_ENOMEM;
+    s->ci = ci;
+    memset(cp, 0, sizeof(int) * ((size_t)n + 2));
+    for (long k = 0; k < s->len; k++)
+        cp[s->pair[k][1] + 2]++;
+    for (int col = 0; col < n; col++)
+        cp[col + 2]++; /* the diagonal: the regularisation puts it in */
+    for (int col = 0; col < n; col++)
+        cp[col + 2] += cp[col + 1];
+    for (int col = 0; col < n; col++)
+        ci[cp[col + 1]++] = col;
+    for (long k = 0; k < s->len; k++)
+        ci[cp[s->pair[k][1] + 1]++] = s->pair[k][0];
+    /* cp[col] .. cp[col + 1] now bound column col: sort it and drop repeats in place */
+    int out = 0;
+    for (int col = 0, from = 0; col < n; col++) {
+        int to = cp[col + 1];
+        qsort(ci + from, (size_t)(to - from), sizeof(int), by_row);
+        cp[col] = out;
+        for (int k = from; k < to; k++)
+            if (k == from || ci[k] != ci[k - 1]) ci[out++] = ci[k];
+        from = to;
+    }
+    cp[n] = out;
+    return AV_OK;
+}
+
+int av_sparse_pattern_end(av_sparse *s) {
+    int n = s->n;
+    if (compress(s) != AV_OK) return AV_ENOMEM;
+    size_t nnz = (size_t)s->cp[n];
+    if (s->a && (int)s->a->ncol == n && !memcmp(s->a->p, s->cp, sizeof(int) * ((size_t)n + 1)) &&
+        !memcmp(s->a->i, s->ci, sizeof(int) * nnz))
+        return AV_OK; /* the pattern analysed last: its factor holds */
+    drop_matrix(s);
+    s->a = cholmod_allocate_sparse((size_t)n, (size_t)n, nnz, 1, 1, -1, CHOLMOD_REAL, &s->c);
+    s->b = cholmod_zeros((size_t)n, 1, CHOLMOD_REAL, &s->c);
+    if (!s->a || !s->b) return AV_ENOMEM;
+    memcpy(s->a->p, s->cp, sizeof(int) * ((size_t)n + 1));
+    memcpy(s->a->i, s->ci, sizeof(int) * nnz);
+    memset(s->a->x, 0, sizeof(double) * nnz);
+    s->l = cholmod_analyze(s->a, &s->c);
+    return s->l ? AV_OK : AV_ENOMEM;
+}
+
+void av_sparse_zero(av_sparse *s) {
+    memset(s->a->x, 0, sizeof(double) * (size_t)((int *)s->a->p)[s->n]);
+}
+
+int av_sparse_add(av_sparse *s, int i, int j, double v) {
+    int row = i > j ? i : j, col = i > j ? j : i;
+    const int *p = s->a->p, *ri = s->a->i;
+    int lo = p[col], hi = p[col + 1] - 1;
+    while (lo <= hi) { /* the column's rows are sorted */
+        int mid = lo + (hi - lo) / 2;
+        if (ri[mid] == row) {
+            ((double *)s->a->x)[mid] += v;
+            return AV_OK;
+        }
+        if (ri[mid] < row)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return AV_ENOCONV; /* not in the pattern: the caller's pattern missed a coupling */
+}
+
+int av_sparse_factor(av_sparse *s) {
+    size_t nnz = (size_t)((int *)s->a->p)[s->n];
+    if (s->factored && !memcmp(s->factored, s->a->x, sizeof(double) * nnz)) return AV_OK;
+    free(s->factored);
+    s->factored = NULL;
+    if (!cholmod_factorize(s->a, s->l, &s->c)) return AV_ENOMEM;
+    if (s->c.status == CHOLMOD_NOT_POSDEF || s->l->minor < (size_t)s->n) return AV_ENOCONV;
+    if (s->c.status != CHOLMOD_OK) return AV_ENOMEM;
+    s->factored = malloc(sizeof(double) * (nnz + 1));
+    if (!s->factored) return AV_ENOMEM;
+    memcpy(s->factored, s->a->x, sizeof(double) * nnz);
+    return AV_OK;
+}
+
+int av_sparse_solve(av_sparse *s, const double *r, double *x) {
+    if (!s->factored) return AV_ENOCONV;
+    memcpy(s->b->x, r, sizeof(double) * (size_t)s->n);
+    if (!cholmod_solve2(CHOLMOD_A, s->l, s->b, NULL, &s->x, NULL, &s->y, &s->e, &s->c))
+        return AV_ENOMEM;
+    memcpy(x, s->x->x, sizeof(double) * (size_t)s->n);
+    return AV_OK;
+}
