@@ -81,76 +81,60 @@ int av_design_from_json(const cJSON *root, av_scene *scene, av_errors *e);
 char *av_design_canonical(const cJSON *root, av_errors *e);
 
 /**
- * Predicted CPU time of running a scene, in seconds of one core of this reference machine
- * (2-core x86-64, -O2, shared with other jobs: measured CPU times vary by some 30 %). Its
- * use is to budget and refuse absurd designs, so it errs on the expensive side: fitted
- * on the reference scenes at draft and standard, cases/example.json at draft, two_span
- * with failing bonds at quadratures [8, 6] to [64, 64], exponent-3 bonds on poles_only,
- * symmetric, two_span and a column, and the dynamic integrator on two_span, poles_only,
- * a column and the example (estimate over measured 0.9 to 3 on those but poles_only at
- * standard, 4.4, whose bonds count as failing; see the numbers beside each constant).
- * With N = snow cells + net nodes:
+ * Predicted CPU time of running a scene, in seconds of one core of the reference machine
+ * (2-core x86-64, -O2, shared with other jobs: measured times vary by some 30 %): the
+ * budget of the daemon and the ETA of a job before the solver has its own. It is a sum of
+ * terms (av_design_cost_terms), each a count the design fixes times a cost per unit
+ * (av_cost_coef_s), fitted by `bench/cost.py` (make bench-cost) on the reference scenes,
+ * the hard cases, the example at each preset and periodic rows of 2 to 32 spans; the fit's
+ * ratios of estimate to measured time are in bench/cost.md. With N = snow cells + net
+ * nodes, D_fail and D_nl = faces x n_theta x n_mu over the layers whose bonds can fail
+ * (linear) or are non-linear:
  *
- *   AV_COST_FLOOR_S + AV_COST_SETUP_S x N^AV_COST_P_SIZE + steps x (work of a step).
+ *   FLOOR + SETUP N
+ *   quasi-static, per creep step: STEP N + STEP_NET N (with a net) + STEP_FAIL N (bonds
+ *     that can fail) + NODE nodes + DIR_FAIL D_fail + (DIR_NL + DIR_NL_NET with a net) D_nl
+ *   dynamic, per explicit step (av_dynamic_plan()): EXPLICIT N + EXPLICIT_DIR_FAIL D_fail
+ *     + EXPLICIT_DIR_NL D_nl.
  *
- * The floor is what any run pays (start, reading the design, writing the result). The
- * second term is the set-up and the first steps, which start from rest: the snow's
- * banded factorisation costs cells x rows^2, about N^1.5.
- *
- * Quasi-static: steps = duration / time step, each
- *   AV_COST_STEP_S x N x (1 + AV_COST_NET with a net + AV_COST_FAIL if bonds can fail)
- *   + AV_COST_NODE_S x net nodes + D_fail x AV_COST_DIR_FAIL_S
- *   + D_nl x AV_COST_DIR_NL_S x (1 + AV_COST_NET_NL with a net),
- * about one residual per step without a net (each step is warm-started from the last
- * increment), while the net's tension-only wires and contacts take tens of Newton
- * iterations a step, and on a net of hundreds of nodes dynamic relaxation after them.
- * D = faces x n_theta x n_mu, over the faces of the layers whose bonds keep a state per
- * direction: D_nl of non-linear bonds (exponent != 1: a backward-Euler solve per
- * direction at every face update, some 1e-7 s), D_fail of linear bonds that can fail
- * (finite failure_stress_pa: each direction checked once the face nears sigma_f, and the
- * broken bonds cost more Newton iterations). Whether they do fail is not known before
- * solving, so a finite failure stress always counts: on the reference scenes, whose bonds
- * never break, that raises the estimate 2-3.5 times at the presets' quadratures and 6.5
- * times at [64, 64] (two_span at standard). Linear bonds that never fail need no
- * per-direction work (src/core/law.c), nor do tolerance (a Newton solve of a linear step
- * is exact whatever the tolerance) or periodic sides (the columns coupled across them are
- * eliminated apart, src/core/newton.c).
- *
- * Dynamic: steps = the explicit steps of av_dynamic_plan() (the stable step of
- * src/core/dynamic.c, far shorter than time_step_s: some 3e-5 s on 0.1 m cells of
- * ordinary snow, so an hour is 1e8 steps), each
- *   AV_COST_EXPLICIT_S x N + AV_COST_EXPLICIT_DIR_FAIL_S x D_fail
- *   + AV_COST_EXPLICIT_DIR_NL_S x D_nl,
- * one residual per step. A run of more than AV_DYNAMIC_MAX_STEPS (dynamic.c) stops at
- * once with status failed; its estimate still counts every step, so the budget refuses
- * it. A scene whose model cannot be built costs the set-up only (its run stops there).
- *
- * Known misses: a run whose Newton iterations fall back to dynamic relaxation
- * (cases/hard: the 5 cm mesh, the paper stencil) takes up to 40 times longer, and halving
- * the time step of a net scene costs less than twice (two_span at standard: 2-3 times
- * less than predicted).
+ * Every term is linear in the scene's size: the sparse factorisation of the tangent costs
+ * in proportion to the unknowns on these strip-like grids (src/core/sparse.c). The net's
+ * tension-only wires and its contacts take several Newton iterations a step; whether
+ * bonds fail is not known before solving, so a finite failure stress always counts. A
+ * scene whose model cannot be built costs the set-up only (its run stops there).
  */
+enum {
+    AV_COST_T_FLOOR,
+    AV_COST_T_SETUP,
+    AV_COST_T_STEP,
+    AV_COST_T_STEP_NET,
+    AV_COST_T_STEP_FAIL,
+    AV_COST_T_NODE,
+    AV_COST_T_DIR_FAIL,
+    AV_COST_T_DIR_NL,
+    AV_COST_T_DIR_NL_NET,
+    AV_COST_T_EXPLICIT,
+    AV_COST_T_EXPLICIT_DIR_FAIL,
+    AV_COST_T_EXPLICIT_DIR_NL,
+    AV_COST_TERMS
+};
 #define AV_COST_FLOOR_S 0.02
-#define AV_COST_SETUP_S 1.0e-6
-#define AV_COST_P_SIZE 1.38
+#define AV_COST_SETUP_S 1.0e-5
 #define AV_COST_STEP_S 4.8e-7
-#define AV_COST_NET 31.0
-/** per net node and quasi-static step: the rest of cases/example.json at draft (697 nodes) */
+#define AV_COST_STEP_NET_S 1.5e-5
+#define AV_COST_STEP_FAIL_S 2.9e-6
 #define AV_COST_NODE_S 4.0e-5
-/** bonds that can fail: 6e-6 s per cell and step more, poles_only and two_span at [8, 6] */
-#define AV_COST_FAIL 6.0
-/** per face and direction, quasi-static step: measured 0.7-1.0e-8 (failing, [8,6]-[64,64]) */
 #define AV_COST_DIR_FAIL_S 1.3e-8
-/** per face and direction, quasi-static step, no net: measured 1.3-1.6e-6 (exponent 3) */
 #define AV_COST_DIR_NL_S 2.2e-6
-/** with a net: measured 4.6 (symmetric) and 11.6 (two_span) times the no-net work */
-#define AV_COST_NET_NL 7.0
-/** per cell or node and explicit step: measured 1.1-1.6e-7 (2.5e-7 on a loaded machine) */
+#define AV_COST_DIR_NL_NET_S 1.5e-5
 #define AV_COST_EXPLICIT_S 2.0e-7
-/** per face and direction, explicit step: measured 0.7e-9 (failing linear bonds) */
 #define AV_COST_EXPLICIT_DIR_FAIL_S 1.0e-9
-/** per face and direction, explicit step: measured 0.9-1.0e-7 (exponent 3) */
 #define AV_COST_EXPLICIT_DIR_NL_S 1.4e-7
+/** Seconds per unit of each term, indexed by AV_COST_T_*. */
+extern const double av_cost_coef_s[AV_COST_TERMS];
+/** The scene's count of each term (units as above) into t. */
+void av_design_cost_terms(const av_scene *scene, double t[AV_COST_TERMS]);
+/** The sum of av_cost_coef_s x terms, s. */
 double av_design_cost_s(const av_scene *scene);
 
 /**

@@ -649,7 +649,24 @@ static int bond_kind(const av_layer *l) {
     return isinf(l->ice.failure_stress_pa) ? BONDS_PLAIN : BONDS_FAILING;
 }
 
-double av_design_cost_s(const av_scene *s) {
+/* Seconds per unit of each term (include/avanet/design.h), fitted by bench/cost.py. */
+const double av_cost_coef_s[AV_COST_TERMS] = {
+    [AV_COST_T_FLOOR] = AV_COST_FLOOR_S,
+    [AV_COST_T_SETUP] = AV_COST_SETUP_S,
+    [AV_COST_T_STEP] = AV_COST_STEP_S,
+    [AV_COST_T_STEP_NET] = AV_COST_STEP_NET_S,
+    [AV_COST_T_STEP_FAIL] = AV_COST_STEP_FAIL_S,
+    [AV_COST_T_NODE] = AV_COST_NODE_S,
+    [AV_COST_T_DIR_FAIL] = AV_COST_DIR_FAIL_S,
+    [AV_COST_T_DIR_NL] = AV_COST_DIR_NL_S,
+    [AV_COST_T_DIR_NL_NET] = AV_COST_DIR_NL_NET_S,
+    [AV_COST_T_EXPLICIT] = AV_COST_EXPLICIT_S,
+    [AV_COST_T_EXPLICIT_DIR_FAIL] = AV_COST_EXPLICIT_DIR_FAIL_S,
+    [AV_COST_T_EXPLICIT_DIR_NL] = AV_COST_EXPLICIT_DIR_NL_S,
+};
+
+void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
+    memset(t, 0, sizeof(double) * AV_COST_TERMS);
     int n2 = av_scene_columns(s), periodic = s->sides == AV_SIDES_PERIODIC && n2 > 1;
     int blocked = s->sides == AV_SIDES_BLOCKED, failing = 0;
     /* faces of a row as grid.c lays them out: below each cell (ground or up), between
@@ -666,19 +683,32 @@ double av_design_cost_s(const av_scene *s) {
     double nodes = av_design_net_nodes(s), size = rows * n2 + nodes;
     double dir_work = dir_faces[BONDS_FAILING] * s->n_theta * s->n_mu;
     double nl_work = dir_faces[BONDS_NONLINEAR] * s->n_theta * s->n_mu;
-    double setup = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(size, AV_COST_P_SIZE);
+    t[AV_COST_T_FLOOR] = 1.0;
+    t[AV_COST_T_SETUP] = size;
     if (s->integrator == AV_INTEGRATOR_DYNAMIC) {
         double step_s, explicit_steps;
         /* a scene that cannot be built stops there: set-up only */
-        if (av_dynamic_plan(s, &step_s, &explicit_steps) != AV_OK) return setup;
-        return setup + explicit_steps *
-                           (AV_COST_EXPLICIT_S * size + AV_COST_EXPLICIT_DIR_FAIL_S * dir_work +
-                            AV_COST_EXPLICIT_DIR_NL_S * nl_work);
+        if (av_dynamic_plan(s, &step_s, &explicit_steps) != AV_OK) return;
+        t[AV_COST_T_EXPLICIT] = explicit_steps * size;
+        t[AV_COST_T_EXPLICIT_DIR_FAIL] = explicit_steps * dir_work;
+        t[AV_COST_T_EXPLICIT_DIR_NL] = explicit_steps * nl_work;
+        return;
     }
     double steps = fmax(ceil(s->duration_s / s->time_step_s * (1 - 1e-12)), 1.0);
     double net = s->net.present ? 1.0 : 0.0;
-    double per_step = AV_COST_STEP_S * size * (1.0 + AV_COST_NET * net + AV_COST_FAIL * failing) +
-                      AV_COST_NODE_S * nodes + AV_COST_DIR_FAIL_S * dir_work +
-                      AV_COST_DIR_NL_S * (1.0 + AV_COST_NET_NL * net) * nl_work;
-    return setup + per_step * steps;
+    t[AV_COST_T_STEP] = steps * size;
+    t[AV_COST_T_STEP_NET] = steps * size * net;
+    t[AV_COST_T_STEP_FAIL] = steps * size * failing;
+    t[AV_COST_T_NODE] = steps * nodes;
+    t[AV_COST_T_DIR_FAIL] = steps * dir_work;
+    t[AV_COST_T_DIR_NL] = steps * nl_work;
+    t[AV_COST_T_DIR_NL_NET] = steps * nl_work * net;
+}
+
+double av_design_cost_s(const av_scene *s) {
+    double t[AV_COST_TERMS], cost = 0.0;
+    av_design_cost_terms(s, t);
+    for (int i = 0; i < AV_COST_TERMS; i++)
+        cost += av_cost_coef_s[i] * t[i];
+    return cost;
 }

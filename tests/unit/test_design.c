@@ -318,26 +318,43 @@ static void test_expected_error(void **state) {
     }
 }
 
-/* Quasi-static cost = F + S N^a + steps (K N (1 + M with a net + B if bonds can fail)
- * + nodes P + D Q), N = cells + net nodes, D = faces x directions, counted by hand. The
- * reference scenes' bonds have a finite failure stress. */
+/* The estimate is the sum of its terms weighted by av_cost_coef_s; each term is checked
+ * against a hand count. */
+static void expect_terms(const av_scene *s, const double want[AV_COST_TERMS]) {
+    double t[AV_COST_TERMS], cost = 0.0;
+    av_design_cost_terms(s, t);
+    for (int i = 0; i < AV_COST_TERMS; i++) {
+        assert_true(fabs(t[i] - want[i]) <= 1e-12 * fabs(want[i]));
+        cost += av_cost_coef_s[i] * want[i];
+    }
+    assert_true(fabs(av_design_cost_s(s) - cost) <= 1e-12 * cost);
+}
+
+/* Quasi-static terms: the floor, N = cells + net nodes once, and per step N (and N again
+ * with a net, and with bonds that can fail), the nodes, D = faces x directions of the
+ * failing layers. The reference scenes' bonds have a finite failure stress. */
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
     /* one column (periodic, no structure) of 10 rows (1 m / 0.1), 10 faces (one below each
      * cell), 10 steps (36000 / 3600), quadrature [8, 6] */
     load_valid("cases/reference/column_one_layer.json", &s);
-    double expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(10, AV_COST_P_SIZE) +
-                    10 * (AV_COST_STEP_S * 10 * (1 + AV_COST_FAIL) + AV_COST_DIR_FAIL_S * 10 * 48);
-    assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
+    expect_terms(&s, (double[AV_COST_TERMS]){[AV_COST_T_FLOOR] = 1,
+                                             [AV_COST_T_SETUP] = 10,
+                                             [AV_COST_T_STEP] = 100,
+                                             [AV_COST_T_STEP_FAIL] = 100,
+                                             [AV_COST_T_DIR_FAIL] = 10 * 10 * 48});
     av_scene_release(&s);
     /* 60 x 8 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
      * edge, 15 nodes each, 75 in all; per row 60 faces below and 59 between columns */
     load_valid("cases/reference/two_span.json", &s);
-    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(480 + 75, AV_COST_P_SIZE) +
-             4 * (AV_COST_STEP_S * 555 * (1 + AV_COST_NET + AV_COST_FAIL) + AV_COST_NODE_S * 75 +
-                  AV_COST_DIR_FAIL_S * 8 * 119 * 48);
-    assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
+    expect_terms(&s, (double[AV_COST_TERMS]){[AV_COST_T_FLOOR] = 1,
+                                             [AV_COST_T_SETUP] = 555,
+                                             [AV_COST_T_STEP] = 4 * 555,
+                                             [AV_COST_T_STEP_NET] = 4 * 555,
+                                             [AV_COST_T_STEP_FAIL] = 4 * 555,
+                                             [AV_COST_T_NODE] = 4 * 75,
+                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 119 * 48});
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.05;
@@ -346,9 +363,11 @@ static void test_cost_model(void **state) {
     /* periodic sides with poles: 40 x 8 cells, 4 steps, per row 40 faces below and 40
      * between columns (one across the sides), no more than free sides otherwise */
     load_valid("cases/reference/poles_only.json", &s);
-    expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(320, AV_COST_P_SIZE) +
-             4 * (AV_COST_STEP_S * 320 * (1 + AV_COST_FAIL) + AV_COST_DIR_FAIL_S * 8 * 80 * 48);
-    assert_true(fabs(av_design_cost_s(&s) - expect) < 1e-12 * expect);
+    expect_terms(&s, (double[AV_COST_TERMS]){[AV_COST_T_FLOOR] = 1,
+                                             [AV_COST_T_SETUP] = 320,
+                                             [AV_COST_T_STEP] = 4 * 320,
+                                             [AV_COST_T_STEP_FAIL] = 4 * 320,
+                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 80 * 48});
     av_scene_release(&s);
 }
 
@@ -360,7 +379,7 @@ static void test_cost_quadrature(void **state) {
     av_scene s;
     load_valid("cases/reference/two_span.json", &s);
     const double more = 64 * 64 - 8 * 6; /* [64, 64] against the draft's [8, 6] */
-    const double per_dir[3] = {AV_COST_DIR_FAIL_S, AV_COST_DIR_NL_S * (1 + AV_COST_NET_NL), 0};
+    const double per_dir[3] = {AV_COST_DIR_FAIL_S, AV_COST_DIR_NL_S + AV_COST_DIR_NL_NET_S, 0};
     for (int kind = 0; kind < 3; kind++) {
         s.layers[0].ice.exponent = kind == 1 ? 3.0 : 1.0;
         s.layers[0].ice.failure_stress_pa = kind == 2 ? INFINITY : 2e3;
@@ -391,7 +410,7 @@ static void test_cost_dynamic(void **state) {
     assert_int_equal(av_dynamic_plan(&s, &step, &steps), AV_OK);
     assert_true(step > 0 && step < 1e-4);
     assert_true(steps >= s.duration_s / step);
-    double expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * pow(555, AV_COST_P_SIZE) +
+    double expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * 555 +
                     steps * (AV_COST_EXPLICIT_S * 555 + AV_COST_EXPLICIT_DIR_FAIL_S * 952 * 48);
     assert_true(fabs(dynamic - expect) < 1e-12 * expect);
     assert_true(dynamic >= 100 * quasi_static);

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Fit the cost model behind `avanet validate`'s estimated_cost_s and the job's first ETA.
+
+Usage: bench/cost.py BUILD/avanet BUILD/bench/cost_terms [--reuse]
+
+Runs the reference scenes, the hard cases, the example at each preset and periodic rows of
+2-32 spans (bench/rows.py), reads each design's cost terms (cost_terms, the counts of
+av_design_cost_terms), and fits the seconds per unit of each term by non-negative least
+squares on the relative error (each row divided by its measured CPU time: user + system
+of the run, which a shared machine disturbs less than the wall clock), so that small and
+large runs weigh alike. Prints the coefficients as include/avanet/design.h's #defines, and
+a table of estimate over measured time for every run, with the machine's load; writes
+the runs to bench/cost_runs.json (--reuse fits again from that file without running).
+"""
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from scipy.optimize import nnls
+
+sys.path.insert(0, os.path.dirname(__file__))
+import rows  # noqa: E402
+
+NAMES = ["FLOOR", "SETUP", "STEP", "STEP_NET", "STEP_FAIL", "NODE", "DIR_FAIL", "DIR_NL",
+         "DIR_NL_NET", "EXPLICIT", "EXPLICIT_DIR_FAIL", "EXPLICIT_DIR_NL"]
+RUNS = os.path.join(os.path.dirname(__file__), "cost_runs.json")
+
+
+def designs():
+    out = []
+    for path in sorted(glob.glob("cases/reference/*.json")) + sorted(glob.glob("cases/hard/*.json")):
+        if path.endswith("expected.json"):
+            continue
+        out.append((path.split("/")[-1][:-5], json.load(open(path))))
+    base = json.load(open("cases/example.json"))
+    for preset in ("draft", "standard", "fine"):
+        d = json.loads(json.dumps(base))
+        d["simulation"]["accuracy"] = preset
+        out.append((f"example_{preset}", d))
+    for s in (2, 4, 8, 16, 32):
+        out.append((f"row_{s}_draft", rows.row(s, "draft", 1.0)))
+    out.append(("row_5_standard_5d", rows.row(5, "standard", 5.0)))
+    return out
+
+
+def measure(binary, terms_bin):
+    records = []
+    for name, d in designs():
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(d, f)
+            path = f.name
+        t = subprocess.run([terms_bin, path], capture_output=True, text=True)
+        if t.returncode != 0:
+            print(f"skip {name}: {t.stderr.strip()[:120]}", file=sys.stderr)
+            continue
+        terms = json.loads(t.stdout)["terms"]
+        r, wall, _ = rows.run(binary, d)
+        os.unlink(path)
+        records.append({"name": name, "terms": terms, "cpu_s": rows.run.cpu_s, "wall_s": wall,
+                        "status": r["status"]})
+        print(f"{name}: {rows.run.cpu_s:.2f} s CPU {r['status']}", file=sys.stderr, flush=True)
+    return records
+
+
+def main():
+    binary, terms_bin = sys.argv[1], sys.argv[2]
+    if "--reuse" in sys.argv and os.path.exists(RUNS):
+        records = json.load(open(RUNS))["runs"]
+    else:
+        records = measure(binary, terms_bin)
+        json.dump({"date": time.strftime("%Y-%m-%d %H:%M"), "load": os.getloadavg(),
+                   "runs": records}, open(RUNS, "w"), indent=1)
+    a = np.array([r["terms"] for r in records], dtype=float)
+    y = np.array([r["cpu_s"] for r in records])
+    scale = a.max(axis=0)
+    scale[scale == 0] = 1.0
+    coef, _ = nnls((a / scale) / y[:, None], np.ones(len(y)))
+    coef /= scale
+    est = a @ coef
+    print(f"cost model fitted {time.strftime('%Y-%m-%d')} on {len(y)} runs, "
+          f"load average {os.getloadavg()[0]:.2f}\n")
+    for n, c in zip(NAMES, coef):
+        print(f"#define AV_COST_{n}_S {c:.2g}")
+    print("\n| run | status | cpu_s | estimate_s | ratio |\n|---|---|---|---|---|")
+    for r, e in zip(records, est):
+        print(f"| {r['name']} | {r['status']} | {r['cpu_s']:.3f} | {e:.3f} | {e / r['cpu_s']:.2f} |")
+    ratio = est / y
+    print(f"\nratio estimate / measured: {ratio.min():.2f} to {ratio.max():.2f}; "
+          f"within 1.5x on {int(np.sum((ratio <= 1.5) & (ratio >= 1 / 1.5)))} of {len(y)}")
+
+
+if __name__ == "__main__":
+    main()
