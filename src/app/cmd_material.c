@@ -29,6 +29,19 @@ cleanup:
     cJSON_Delete(root);
 }
 
+const av_command_help av_help_material = {
+    .name = "material",
+    .synopsis = "RVE.json",
+    .summary = "Drive one snow material point along a strain path (API.md \"Material point\")",
+    .description =
+        "RVE.json holds a layer, a quadrature and a shear-strain path (see\n"
+        "cases/material/example_rve.json); the RVE's size, its matrix (27) and the shear\n"
+        "stresses and bond fraction at each step go to stdout as JSON. At most 10^6 steps\n"
+        "and steps x n_theta x n_mu <= 2e8.\n"
+        "RVE.json may be - for standard input. Exit 2 for bad input (the error as JSON).\n",
+    .options = (const av_option[]){{0}},
+};
+
 int av_cmd_material(int argc, char **argv) {
     int rc = AV_EXIT_OK;
     size_t len = 0;
@@ -37,8 +50,8 @@ int av_cmd_material(int argc, char **argv) {
     av_errors e;
     av_errors_init(&e);
     if (argc != 2) {
-        fputs("usage: avanet material RVE.json\n", stderr);
-        rc = AV_EXIT_INPUT;
+        rc = argc < 2 ? av_usage_error(&av_help_material, "no RVE file given")
+                      : av_usage_error(&av_help_material, "one RVE file, not %d", argc - 1);
         goto cleanup;
     }
     buf = av_read_file(argv[1], &len);

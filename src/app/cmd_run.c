@@ -6,6 +6,7 @@
  * fixed_points.csv and poles.csv, --vtk net.vtk and snow.vtk into DIR (created if
  * missing). Exit 0 ok, 1 unstable, 2 bad input, 3 internal or I/O error (also for a
  * result with status "failed").
+ * The help of both is here, next to their option parsing (usage.h).
  * validate: DESIGN.json; exit 0 with {"valid": true, "estimated_cost_s": S} (the cost
  * estimate the daemon's budget is held against), else exit 2.
  * Bad input prints {"valid": false, "error": {"code", "message", "path"}, "errors": [...]}
@@ -65,11 +66,21 @@ static int is_json(const char *text, size_t len) {
     return root != NULL;
 }
 
+const av_command_help av_help_validate = {
+    .name = "validate",
+    .synopsis = "DESIGN.json",
+    .summary = "Check a design without solving it",
+    .description =
+        "Exit 0 with {\"valid\": true, \"estimated_cost_s\": S} on stdout (S: the estimated\n"
+        "cost in seconds of one core, which `serve --budget-s` is held against); exit 2\n"
+        "with {\"valid\": false, \"error\", \"errors\"} naming each bad field by its JSON\n"
+        "Pointer. DESIGN.json may be - for standard input.\n",
+    .options = (const av_option[]){{0}},
+};
+
 int av_cmd_validate(int argc, char **argv) {
-    if (argc != 2) {
-        fputs("usage: avanet validate DESIGN.json\n", stderr);
-        return AV_EXIT_INPUT;
-    }
+    if (argc < 2) return av_usage_error(&av_help_validate, "no design file given");
+    if (argc > 2) return av_usage_error(&av_help_validate, "one design file, not %d", argc - 1);
     size_t len;
     char *text = read_design(argv[1], &len);
     if (!text) return AV_EXIT_INTERNAL;
@@ -155,31 +166,48 @@ static int status_code(const cJSON *result) {
     return AV_EXIT_INTERNAL;
 }
 
+const av_command_help av_help_run = {
+    .name = "run",
+    .synopsis = "DESIGN.json [-o RESULT.json] [--csv DIR] [--vtk DIR] [--quiet]",
+    .summary = "Solve a design and write its result",
+    .description =
+        "The result JSON goes to stdout (or -o), progress and the time left to stderr.\n"
+        "DESIGN.json may be - for standard input. Exit 0 for status \"ok\", 1 for\n"
+        "\"unstable\" (no equilibrium), 2 for a bad design (the errors as JSON on stdout),\n"
+        "3 for \"failed\" or an I/O error.\n",
+    .options =
+        (const av_option[]){
+            {"-o", "RESULT.json", "write the result JSON there instead of to stdout"},
+            {"--csv", "DIR", "also write wires.csv, fixed_points.csv, poles.csv into DIR"},
+            {"--vtk", "DIR", "also write net.vtk and snow.vtk (legacy VTK) into DIR"},
+            {"--quiet", NULL, "no progress lines on stderr"},
+            {0},
+        },
+};
+
 int av_cmd_run(int argc, char **argv) {
     const char *design = NULL, *out_path = NULL, *vtk_dir = NULL, *csv_dir = NULL;
-    int quiet = 0, bad = 0;
-    for (int i = 1; i < argc && !bad; i++) {
+    int quiet = 0;
+    for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        int has_value = i + 1 < argc;
-        if (strcmp(a, "-o") == 0 && has_value)
-            out_path = argv[++i];
-        else if (strcmp(a, "--vtk") == 0 && has_value)
-            vtk_dir = argv[++i];
-        else if (strcmp(a, "--csv") == 0 && has_value)
-            csv_dir = argv[++i];
-        else if (strcmp(a, "--quiet") == 0)
+        const char **value = strcmp(a, "-o") == 0      ? &out_path
+                             : strcmp(a, "--vtk") == 0 ? &vtk_dir
+                             : strcmp(a, "--csv") == 0 ? &csv_dir
+                                                       : NULL;
+        if (value) {
+            if (i + 1 >= argc) return av_usage_error(&av_help_run, "%s needs a value", a);
+            *value = argv[++i];
+        } else if (strcmp(a, "--quiet") == 0) {
             quiet = 1;
-        else if (!design && (a[0] != '-' || strcmp(a, "-") == 0))
+        } else if (a[0] == '-' && strcmp(a, "-") != 0) {
+            return av_usage_error(&av_help_run, "unknown option %s", a);
+        } else if (design) {
+            return av_usage_error(&av_help_run, "one design file, not %s and %s", design, a);
+        } else {
             design = a;
-        else
-            bad = 1; /* unknown option, missing value or a second design */
+        }
     }
-    if (!design || bad) {
-        fputs("usage: avanet run DESIGN.json [-o RESULT.json] [--vtk DIR] [--csv DIR]"
-              " [--quiet]\n",
-              stderr);
-        return AV_EXIT_INPUT;
-    }
+    if (!design) return av_usage_error(&av_help_run, "no design file given");
     size_t len;
     char *text = read_design(design, &len);
     if (!text) return AV_EXIT_INTERNAL;

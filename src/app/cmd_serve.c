@@ -14,17 +14,67 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <arpa/inet.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cache.h"
 #include "commands.h"
 #include "serve.h"
 
-static void usage(void) {
-    fputs("usage: avanet serve [--listen 127.0.0.1] [--port 8080] [--db avanet.db] [--web web]\n"
-          "                    [--workers N] [--token-file F] [--budget-s S] [--queue N]\n"
-          "                    [--cases DIR] [--timeout-s S]\n",
-          stderr);
+const av_command_help av_help_serve = {
+    .name = "serve",
+    .synopsis = "[OPTION]...",
+    .summary = "Serve the design API (API.md \"HTTP\") and the web page over HTTP",
+    .description =
+        "Jobs and results live in the SQLite file --db; a design solved before is answered\n"
+        "from it. SIGINT or SIGTERM stops the service in order (running solves go back to\n"
+        "\"queued\" and resume at the next start). The page and the examples are looked for\n"
+        "in ../share/avanet/ beside the binary (an installed avanet), else in ./web and\n"
+        "./cases (the source tree).\n",
+    .options =
+        (const av_option[]){
+            {"--listen", "ADDR", "IPv4 or IPv6 address to bind (default 127.0.0.1)"},
+            {"--port", "N", "TCP port, 0 for any free one (default 8080)"},
+            {"--db", "FILE", "SQLite database of jobs and results (default avanet.db)"},
+            {"--web", "DIR", "static files of the page at / (default: see above)"},
+            {"--cases", "DIR", "example designs for /api/v1/examples (default: see above)"},
+            {"--workers", "N", "solver threads, 1 to 256 (default: the number of cores)"},
+            {"--queue", "N", "waiting jobs before 429 queue_full (default 64)"},
+            {"--budget-s", "S", "largest estimated cost of a design, s (default 3600)"},
+            {"--token-file", "FILE", "POST and DELETE need 'Bearer TOKEN', FILE's first line"},
+            {"--timeout-s", "S", "close a connection idle this long, 1 to 86400 (default 30)"},
+            {0},
+        },
+};
+
+/* dir/name when it is a directory, into out; 0 if not. */
+static int is_dir_in(const char *dir, const char *name, char *out, size_t n) {
+    struct stat st;
+    int len = snprintf(out, n, "%s/%s", dir, name);
+    return len > 0 && (size_t)len < n && stat(out, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* The default of --web or --cases: SHARE/name of an installed avanet (SHARE being
+ * ../share/avanet from the binary's directory, as `make install` lays it out), else name in
+ * the working directory (the source tree). */
+static const char *default_dir(const char *name, char *out, size_t n) {
+    char exe[PATH_MAX], share[PATH_MAX];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len <= 0) return name;
+    exe[len] = '\0';
+    char *slash = strrchr(exe, '/');
+    if (!slash) return name;
+    *slash = '\0';
+    if ((size_t)snprintf(share, sizeof share, "%s/../share/avanet", exe) >= sizeof share)
+        return name;
+    return is_dir_in(share, name, out, n) ? out : name;
+}
+
+/* 1 when s is an IPv4 or IPv6 address as the server binds it (server.c). */
+static int is_address(const char *s) {
+    struct in6_addr a;
+    return inet_pton(AF_INET, s, &a) == 1 || inet_pton(AF_INET6, s, &a) == 1;
 }
 
 static int parse_int(const char *s, int lo, int hi, int *out) {
@@ -36,14 +86,15 @@ static int parse_int(const char *s, int lo, int hi, int *out) {
     return 0;
 }
 
-static int parse_args(int argc, char **argv, av_serve_config *c) {
+/* The defaults' paths live in defaults (two PATH_MAX buffers), which must outlive c. */
+static int parse_args(int argc, char **argv, av_serve_config *c, char defaults[2][PATH_MAX]) {
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     *c = (av_serve_config){
         .listen = "127.0.0.1",
         .port = 8080,
         .db_path = "avanet.db",
-        .web_dir = "web",
-        .cases_dir = "cases",
+        .web_dir = default_dir("web", defaults[0], PATH_MAX),
+        .cases_dir = default_dir("cases", defaults[1], PATH_MAX),
         .workers = cores > 0 ? (int)cores : 1,
         .queue_limit = 64,
         .budget_s = 3600.0,
@@ -55,13 +106,14 @@ static int parse_args(int argc, char **argv, av_serve_config *c) {
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
-        if (!v) {
-            fprintf(stderr, "avanet serve: %s needs a value\n", a);
-            return -1;
-        }
-        if (strcmp(a, "--listen") == 0)
+        if (a[0] != '-') return av_usage_error(&av_help_serve, "unexpected argument %s", a);
+        if (!v) return av_usage_error(&av_help_serve, "%s needs a value", a);
+        if (strcmp(a, "--listen") == 0) {
             c->listen = v;
-        else if (strcmp(a, "--port") == 0)
+            if (!is_address(v))
+                return av_usage_error(&av_help_serve, "--listen %s is not an IPv4 or IPv6 address",
+                                      v);
+        } else if (strcmp(a, "--port") == 0)
             bad = parse_int(v, 0, 65535, &c->port);
         else if (strcmp(a, "--db") == 0)
             c->db_path = v;
@@ -82,13 +134,9 @@ static int parse_args(int argc, char **argv, av_serve_config *c) {
             c->budget_s = strtod(v, &end);
             bad = !*v || *end || !(c->budget_s > 0) || c->budget_s > 1e12;
         } else {
-            fprintf(stderr, "avanet serve: unknown option %s\n", a);
-            return -1;
+            return av_usage_error(&av_help_serve, "unknown option %s", a);
         }
-        if (bad) {
-            fprintf(stderr, "avanet serve: bad value for %s: %s\n", a, v);
-            return -1;
-        }
+        if (bad) return av_usage_error(&av_help_serve, "bad value for %s: %s", a, v);
         i++;
     }
     return 0;
@@ -116,19 +164,13 @@ int av_cmd_serve(int argc, char **argv) {
     int rc = AV_EXIT_INTERNAL, sig = 0;
     sigset_t set;
 
+    char defaults[2][PATH_MAX]; /* s.cfg points into it */
+
     memset(&s, 0, sizeof s);
-    if (argc > 1 && (strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0)) {
-        usage();
-        return AV_EXIT_OK;
-    }
-    if (parse_args(argc, argv, &s.cfg) != 0) {
-        usage();
-        return AV_EXIT_INPUT;
-    }
-    if (s.cfg.token_file && !(s.token = read_token(s.cfg.token_file))) {
-        fprintf(stderr, "avanet serve: --token-file %s: missing or empty\n", s.cfg.token_file);
-        return AV_EXIT_INPUT;
-    }
+    if (parse_args(argc, argv, &s.cfg, defaults) != 0) return AV_EXIT_INPUT;
+    if (s.cfg.token_file && !(s.token = read_token(s.cfg.token_file)))
+        return av_usage_error(&av_help_serve, "--token-file %s: missing or empty",
+                              s.cfg.token_file);
     if (s.cfg.web_dir && !realpath(s.cfg.web_dir, s.web_root)) {
         fprintf(stderr, "avanet serve: --web %s not found; no web page is served\n", s.cfg.web_dir);
         s.web_root[0] = '\0';

@@ -6,12 +6,22 @@
 #ifndef AVANET_COMMANDS_H
 #define AVANET_COMMANDS_H
 
+#include <stddef.h>
+
+#include "usage.h"
+
 enum { AV_EXIT_OK = 0, AV_EXIT_UNSTABLE = 1, AV_EXIT_INPUT = 2, AV_EXIT_INTERNAL = 3 };
 
 int av_cmd_run(int argc, char **argv);
 int av_cmd_validate(int argc, char **argv);
 int av_cmd_material(int argc, char **argv);
 int av_cmd_serve(int argc, char **argv);
+
+/* Their help, next to each command's option parsing (usage.h). */
+extern const av_command_help av_help_run;
+extern const av_command_help av_help_validate;
+extern const av_command_help av_help_material;
+extern const av_command_help av_help_serve;
 
 /**
  * Read a whole file (or "-" for standard input) into a NUL-terminated buffer the caller

@@ -1,5 +1,7 @@
 /*
- * main.c — build/avanet: dispatch to the sub-commands of API.md.
+ * main.c — build/avanet: dispatch to the sub-commands of API.md "Command line", and the
+ * help of them all (`avanet --help`, `avanet help CMD`, `avanet CMD --help`: exit 0) and
+ * the version (`avanet --version`, `avanet version`: exit 0). A usage error exits 2.
  */
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
@@ -8,34 +10,94 @@
 #include "avanet/scene.h"
 #include "commands.h"
 
-static int usage(FILE *out) {
-    fputs("usage:\n"
-          "  avanet run DESIGN.json [-o RESULT.json] [--vtk DIR] [--csv DIR] [--quiet]\n"
-          "  avanet validate DESIGN.json\n"
-          "  avanet material RVE.json\n"
-          "  avanet serve [--listen 127.0.0.1] [--port 8080] [--db avanet.db] [--web web]"
-          " [--workers N]\n"
-          "                [--token-file F] [--budget-s S] [--queue N] [--cases DIR]\n"
-          "  avanet version\n",
-          out);
-    return out == stdout ? AV_EXIT_OK : AV_EXIT_INPUT;
+static const av_command_help help_version = {
+    .name = "version",
+    .synopsis = "",
+    .summary = "Print the solver's name and version; the version is part of every cache key",
+};
+
+static const av_command_help help_help = {
+    .name = "help",
+    .synopsis = "[COMMAND]",
+    .summary = "Print the help of COMMAND, or of every command",
+};
+
+static int cmd_version(int argc, char **argv) {
+    (void)argv;
+    if (argc > 1) return av_usage_error(&help_version, "takes no arguments");
+    printf("%s\n", AV_SOLVER_NAME);
+    return AV_EXIT_OK;
+}
+
+static int cmd_help(int argc, char **argv);
+
+typedef struct command {
+    const av_command_help *help;
+    int (*run)(int argc, char **argv);
+} command;
+
+static const command commands[] = {
+    {&av_help_run, av_cmd_run},           {&av_help_validate, av_cmd_validate},
+    {&av_help_material, av_cmd_material}, {&av_help_serve, av_cmd_serve},
+    {&help_version, cmd_version},         {&help_help, cmd_help},
+};
+enum { N_COMMANDS = sizeof commands / sizeof commands[0] };
+
+static const command *find_command(const char *name) {
+    for (int i = 0; i < N_COMMANDS; i++)
+        if (strcmp(commands[i].help->name, name) == 0) return &commands[i];
+    return NULL;
+}
+
+/* `avanet --help`: the overview, then every command's own help. */
+static void print_all_help(void) {
+    printf("usage: avanet COMMAND [ARGUMENT]...\n"
+           "       avanet --help | --version\n"
+           "%s: the equilibrium of a flexible snow avalanche net and the creeping snowpack\n"
+           "that loads it, from the command line or as an HTTP design service.\n\ncommands:\n",
+           AV_SOLVER_NAME);
+    for (int i = 0; i < N_COMMANDS; i++)
+        printf("  %-10s%s\n", commands[i].help->name, commands[i].help->summary);
+    printf("\nexit codes: 0 success; 1 the scene ran but has no equilibrium (status\n"
+           "\"unstable\"); 2 bad input or usage (the message names the field or option);\n"
+           "3 internal or I/O error, or a run that ended \"failed\".\n"
+           "'avanet help COMMAND' prints one command's help; 'man avanet' has them all.\n");
+    for (int i = 0; i < N_COMMANDS; i++) {
+        putchar('\n');
+        av_help_print(stdout, commands[i].help);
+    }
+}
+
+static int cmd_help(int argc, char **argv) {
+    if (argc < 2) {
+        print_all_help();
+        return AV_EXIT_OK;
+    }
+    const command *c = find_command(argv[1]);
+    if (argc > 2) return av_usage_error(&help_help, "takes one command, not %d", argc - 1);
+    if (!c) return av_usage_error(&help_help, "unknown command \"%s\"", argv[1]);
+    av_help_print(stdout, c->help);
+    return AV_EXIT_OK;
 }
 
 int main(int argc, char **argv) {
     /* GSL's default handler aborts; every GSL status is checked where it is called. */
     gsl_set_error_handler_off();
-    if (argc < 2) return usage(stderr);
-    const char *cmd = argv[1];
-    if (strcmp(cmd, "run") == 0) return av_cmd_run(argc - 1, argv + 1);
-    if (strcmp(cmd, "validate") == 0) return av_cmd_validate(argc - 1, argv + 1);
-    if (strcmp(cmd, "material") == 0) return av_cmd_material(argc - 1, argv + 1);
-    if (strcmp(cmd, "serve") == 0) return av_cmd_serve(argc - 1, argv + 1);
-    if (strcmp(cmd, "version") == 0) {
-        printf("%s\n", AV_SOLVER_NAME);
+    if (argc < 2) {
+        fputs("avanet: no command given (see 'avanet --help')\n", stderr);
+        return AV_EXIT_INPUT;
+    }
+    const char *name = argv[1];
+    if (strcmp(name, "--help") == 0 || strcmp(name, "-h") == 0) return cmd_help(1, argv);
+    if (strcmp(name, "--version") == 0 || strcmp(name, "-V") == 0) return cmd_version(1, argv);
+    const command *c = find_command(name);
+    if (!c) {
+        fprintf(stderr, "avanet: unknown command \"%s\" (see 'avanet --help')\n", name);
+        return AV_EXIT_INPUT;
+    }
+    if (c->run != cmd_help && av_help_asked(argc - 1, argv + 1)) {
+        av_help_print(stdout, c->help);
         return AV_EXIT_OK;
     }
-    if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0)
-        return usage(stdout);
-    fprintf(stderr, "avanet: unknown command \"%s\"\n", cmd);
-    return usage(stderr);
+    return c->run(argc - 1, argv + 1);
 }
