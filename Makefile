@@ -6,8 +6,11 @@ BUILD   ?= build
 CC      ?= gcc
 OPT     ?= -O2
 SAN     ?=
+# CFLAGS and CPPFLAGS are the caller's (`make CFLAGS="-O2 -g"`); what the build needs is
+# added to them, also when they are given on the command line.
 CFLAGS  ?= $(OPT) -g
-CFLAGS  += -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror -Iinclude $(SAN)
+override CFLAGS   += -std=c11 -Wall -Wextra -Werror $(SAN)
+override CPPFLAGS += -D_POSIX_C_SOURCE=200809L -Iinclude
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 LDLIBS  += $(PKG_LIBS) -lpthread -lm
@@ -35,7 +38,7 @@ all: $(BIN)
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -MMD -MP -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PKG_CFLAGS) -MMD -MP -c $< -o $@
 
 $(LIBCORE): $(CORE_OBJ)
 	@mkdir -p $(dir $@)
@@ -53,7 +56,7 @@ $(BIN): $(BUILD)/src/app/main.o $(LIBAPP) $(LIBIO) $(LIBCORE)
 
 $(BUILD)/tests/%: tests/unit/%.c $(LIBAPP) $(LIBIO) $(LIBCORE)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/unit -o $@ $< $(LIBAPP) $(LIBIO) $(LIBCORE) \
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PKG_CFLAGS) -Itests/unit -o $@ $< $(LIBAPP) $(LIBIO) $(LIBCORE) \
 	  $(LDFLAGS) $(LDLIBS) -lcmocka
 
 deps:

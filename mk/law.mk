@@ -4,7 +4,7 @@ BENCH_LAW := $(BUILD)/bench/bench_law
 
 $(BENCH_LAW): bench/bench_law.c $(LIBCORE)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -o $@ $< $(LIBCORE) $(LDFLAGS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PKG_CFLAGS) -o $@ $< $(LIBCORE) $(LDFLAGS) $(LDLIBS)
 
 .PHONY: bench-law
 bench-law: $(BENCH_LAW)

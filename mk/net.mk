@@ -4,7 +4,7 @@ bench: bench-net
 
 $(BUILD)/bench/bench_net: bench/bench_net.c $(LIBCORE)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -o $@ $< $(LIBCORE) $(LDFLAGS) -lm
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIBCORE) $(LDFLAGS) -lm
 
 bench-net: $(BUILD)/bench/bench_net
 	$(BUILD)/bench/bench_net
