@@ -1,8 +1,9 @@
 """The command line helps (API.md "Command line"): every way of asking for help prints the
 same usage, with every option the man page documents, and exits 0; the version forms exit
 0; a usage error is one line on stderr that says where the help is, exit 2, and happens
-before anything is created. `make install` lays out a tree whose `avanet serve`, run away
-from the source tree, finds its page and its examples."""
+before anything is created. The man page names this version. A caller's CFLAGS and
+CPPFLAGS keep the build working. `make install` lays out a tree whose `avanet serve`, run
+away from the source tree, finds its page and its examples."""
 import os
 import re
 import signal
@@ -84,6 +85,24 @@ def test_version_forms():
         assert p.returncode == 0
         assert re.fullmatch(r"avanet \d+\.\d+\.\d+\n", p.stdout), p.stdout
     assert len({p.stdout for p in outs}) == 1
+
+
+def test_man_page_names_this_version():
+    version = avanet("--version").stdout.strip()
+    th = (REPO / "docs" / "avanet.1").read_text().splitlines()[0]
+    assert f'"{version}"' in th, (th, version)
+
+
+def test_callers_cflags_and_cppflags_keep_the_build_working(tmp_path):
+    """`make CFLAGS="-O2 -g"` replaces the Makefile's CFLAGS; the include path and feature
+    macros must survive it, and a caller's CPPFLAGS must reach the compiler."""
+    obj = tmp_path / "src" / "app" / "main.o"
+    p = subprocess.run(["make", "--no-print-directory", "-C", REPO, f"BUILD={tmp_path}",
+                        "CFLAGS=-O2 -g", "CPPFLAGS=-DAV_CALLER_FLAG=1", str(obj)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert obj.is_file()
+    assert "-DAV_CALLER_FLAG=1" in p.stdout and "-Iinclude" in p.stdout and "-O2 -g" in p.stdout
 
 
 def test_usage_errors_are_one_line_with_a_hint_and_exit_2(tmp_path):
