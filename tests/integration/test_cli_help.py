@@ -156,8 +156,11 @@ def serve_installed(binary, cwd):
 def test_make_install_lays_out_a_tree_that_serves_its_page(tmp_path):
     build = os.path.relpath(Path(BIN).parent, REPO)
     stage = tmp_path / "stage"
-    p = subprocess.run(["make", "--no-print-directory", "-C", REPO, "install",
-                        f"BUILD={build}", "PREFIX=/usr/local", f"DESTDIR={stage}"],
+    # -o: install the binary under test as it is, never rebuild it (a sanitizer build's
+    # objects would be remade without its flags)
+    p = subprocess.run(["make", "--no-print-directory", "-C", REPO, "install", "-o",
+                        f"{build}/avanet", f"BUILD={build}", "PREFIX=/usr/local",
+                        f"DESTDIR={stage}"],
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
     root = stage / "usr" / "local"
