@@ -103,7 +103,7 @@ static int parse_args(int argc, char **argv, av_serve_config *c, char defaults[2
         .per_ip_limit = 64,
         .timeout_s = 30,
     };
-    for (int i = 1; i < argc; i++) {
+    for (int i = 1; i < argc; i += 2) { /* every option takes a value */
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
         if (a[0] != '-') return av_usage_error(&av_help_serve, "unexpected argument %s", a);
@@ -137,7 +137,6 @@ static int parse_args(int argc, char **argv, av_serve_config *c, char defaults[2
             return av_usage_error(&av_help_serve, "unknown option %s", a);
         }
         if (bad) return av_usage_error(&av_help_serve, "bad value for %s: %s", a, v);
-        i++;
     }
     return 0;
 }
