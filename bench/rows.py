@@ -124,11 +124,13 @@ def run(binary, design):
     out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True, text=True)
     wall = time.monotonic() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if out.returncode not in (0, 1):
+    try:  # a failed run (exit 3) still writes its result
+        result = json.loads(out.stdout)
+    except ValueError:
         raise SystemExit(f"{path}: exit {out.returncode}: {out.stdout[:400]} {out.stderr[:400]}")
     os.unlink(path)
     run.cpu_s = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
-    return json.loads(out.stdout), wall, max(after.ru_maxrss, before.ru_maxrss) / 1024.0
+    return result, wall, max(after.ru_maxrss, before.ru_maxrss) / 1024.0
 
 
 def fit(xs, ys):

@@ -7,7 +7,7 @@ COST_TERMS := $(BUILD)/bench/cost_terms
 
 $(COST_TERMS): bench/cost_terms.c $(LIBIO) $(LIBCORE)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -o $@ $< $(LIBIO) $(LIBCORE) $(LDFLAGS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PKG_CFLAGS) -o $@ $< $(LIBIO) $(LIBCORE) $(LDFLAGS) $(LDLIBS)
 
 .PHONY: bench-cost bench-rows bench-deps
 bench-deps:
