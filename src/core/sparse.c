@@ -2,14 +2,16 @@
  * sparse.c — the scene's symmetric tangent as one sparse matrix and its Cholesky factor
  * (DESIGN.md section 6, "known remedies": the Newton step solves (K + lambda D) dx = r).
  *
- * CHOLMOD (SuiteSparse) does the work: a supernodal L L^T with its own fill-reducing
- * ordering (AMD or METIS, whichever fills less). The matrix keeps its lower triangle in
- * compressed columns (CHOLMOD then transposes it once per factorisation, not twice). Its pattern is
- * given once per set of unknowns (the contacts change it, between solves) and analysed only when it
- * differs from the pattern analysed last; values are then added entry by entry into that pattern,
- * and a factorisation whose values are bitwise those of the factor held is skipped (linear bonds,
- * no ground face changing between stick and slip, the same regularisation): the solve is that of a
- * fresh factor.
+ * CHOLMOD (SuiteSparse) does the work: L L^T with its own fill-reducing ordering (AMD or
+ * METIS, whichever fills less). The factor is simplicial: Debian's CHOLMOD opens an OpenMP
+ * region per supernode, and its supernodal factor was slower on every scene measured (the
+ * example 5.4 s against 2.6 s, a periodic row of 32 spans 18 s against 11 s). The matrix keeps its
+ * lower triangle in compressed columns (CHOLMOD then transposes it once per factorisation, not
+ * twice). Its pattern is given once per set of unknowns (the contacts change it, between solves)
+ * and analysed only when it differs from the pattern analysed last; values are then added entry by
+ * entry into that pattern, and a factorisation whose values are bitwise those of the factor held is
+ * skipped (linear bonds, no ground face changing between stick and slip, the same regularisation):
+ * the solve is that of a fresh factor.
  *
  * One av_sparse, with its own cholmod_common, belongs to one solver's scratch (av_work):
  * never shared between threads.
@@ -44,8 +46,8 @@ av_sparse *av_sparse_new(void) {
     }
     s->started = 1;
     s->c.print = 0; /* the solver library writes nothing: statuses are returned */
-    s->c.supernodal = CHOLMOD_SIMPLICIAL;
-    s->c.final_ll = 1;
+    s->c.supernodal = CHOLMOD_SIMPLICIAL; /* see above */
+    s->c.final_ll = 1;                    /* L L^T, not L D L^T */
     s->c.quick_return_if_not_posdef = 1;
     return s;
 }
