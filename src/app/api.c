@@ -14,6 +14,7 @@
 #include "cache.h"
 #include "metrics.h"
 #include "serve.h"
+#include "sweeps.h"
 #include "web.h"
 
 #define JSON_TYPE "application/json"
@@ -278,16 +279,21 @@ static void list_one(void *ctx, const av_job_row *row) {
     cJSON_AddItemToArray(l->array, job_json(l->s, row));
 }
 
+int av_api_limit(const av_request *req, av_response *resp, long max, long *limit) {
+    if (!req->limit) return 1;
+    char *end = NULL;
+    long v = strtol(req->limit, &end, 10);
+    if (!*req->limit || *end || v < 1 || v > max) {
+        av_api_error(resp, 400, "bad_query", "", "limit must be a whole number in 1..%ld", max);
+        return 0;
+    }
+    *limit = v;
+    return 1;
+}
+
 static void list_jobs(av_server *s, const av_request *req, av_response *resp) {
     long limit = 20;
-    if (req->limit) {
-        char *end = NULL;
-        limit = strtol(req->limit, &end, 10);
-        if (!*req->limit || *end || limit < 1 || limit > 1000) {
-            av_api_error(resp, 400, "bad_query", "", "limit must be a whole number in 1..1000");
-            return;
-        }
-    }
+    if (!av_api_limit(req, resp, 1000, &limit)) return;
     av_cache *db = db_or_fail(s, resp);
     if (!db) return;
     cJSON *out = cJSON_CreateObject();
@@ -442,17 +448,33 @@ static void openapi(av_server *s, const av_request *req, av_response *resp) {
     reply_text(resp, 200, JSON_TYPE, strdup(av_openapi_text()));
 }
 
+void av_api_reply_json(av_response *resp, unsigned status, cJSON *obj) {
+    reply_json(resp, status, obj);
+}
+
 typedef void (*handler)(av_server *s, const av_request *req, av_response *resp);
 
 /* Indexed by av_route_id. */
 static const handler handlers[] = {
-    [AV_R_DESIGNS] = submit_design, [AV_R_VALIDATE] = validate_design,
-    [AV_R_JOBS] = list_jobs,        [AV_R_JOB] = get_job,
-    [AV_R_JOB_CANCEL] = cancel_job, [AV_R_JOB_RESULT] = job_result,
-    [AV_R_MATERIAL] = material,     [AV_R_EXAMPLES] = examples,
-    [AV_R_OPENAPI] = openapi,       [AV_R_HEALTH] = health,
-    [AV_R_METRICS] = metrics,       [AV_R_INDEX] = web_file,
+    [AV_R_DESIGNS] = submit_design,
+    [AV_R_VALIDATE] = validate_design,
+    [AV_R_JOBS] = list_jobs,
+    [AV_R_JOB] = get_job,
+    [AV_R_JOB_CANCEL] = cancel_job,
+    [AV_R_JOB_RESULT] = job_result,
+    [AV_R_MATERIAL] = material,
+    [AV_R_EXAMPLES] = examples,
+    [AV_R_OPENAPI] = openapi,
+    [AV_R_HEALTH] = health,
+    [AV_R_METRICS] = metrics,
+    [AV_R_INDEX] = web_file,
     [AV_R_STATIC] = web_file,
+    /* parameter studies: sweeps.c */
+    [AV_R_SWEEPS_SUBMIT] = av_api_sweep_submit,
+    [AV_R_SWEEPS] = av_api_sweeps_list,
+    [AV_R_SWEEP] = av_api_sweep_get,
+    [AV_R_SWEEP_CANCEL] = av_api_sweep_cancel,
+    [AV_R_SWEEP_TABLE] = av_api_sweep_table,
 };
 
 void av_api_handle(av_server *s, const av_request *req, av_response *resp) {

@@ -14,6 +14,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "sweep_store.h"
+
 static const char *const state_names[AV_JOB_NSTATES] = {"queued", "running", "done", "failed",
                                                         "cancelled"};
 
@@ -207,6 +209,7 @@ av_cache *av_cache_open(const char *path, char *err, int errlen) {
                      NULL, NULL, &msg) != SQLITE_OK)
         goto fail;
     if (migrate(c->db, err, errlen) != 0) goto fail;
+    if (av_sweep_store_schema(c->db, err, errlen) != 0) goto fail;
     for (int i = 0; i < ST_COUNT; i++)
         if (sqlite3_prepare_v3(c->db, statements[i], -1, SQLITE_PREPARE_PERSISTENT, &c->st[i],
                                NULL) != SQLITE_OK)
@@ -451,4 +454,29 @@ int av_cache_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]) {
             sqlite3_column_int64(s, 1);
     sqlite3_reset(s);
     return rc == SQLITE_DONE ? 0 : fail(c, "counts");
+}
+
+/* ---- for the parameter studies' tables (sweep_store.h) ---------------------------------- */
+
+int av_cache_result_has(av_cache *c, const char *key) {
+    sqlite3_stmt *s = NULL;
+    int rc = sqlite3_prepare_v2(c->db, "SELECT 1 FROM results WHERE key = ?1", -1, &s, NULL);
+    if (rc != SQLITE_OK) return fail(c, "result has");
+    sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
+    rc = sqlite3_step(s);
+    sqlite3_finalize(s);
+    if (rc == SQLITE_ROW) return 1;
+    return rc == SQLITE_DONE ? 0 : fail(c, "result has");
+}
+
+struct sqlite3 *av_cache_sqlite(av_cache *c) {
+    return c->db;
+}
+
+int av_cache_begin(av_cache *c) {
+    return begin(c);
+}
+
+int av_cache_end(av_cache *c, int ok) {
+    return finish(c, ok);
 }

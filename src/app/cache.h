@@ -102,4 +102,18 @@ int av_cache_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx);
 /** Number of jobs in each state into counts[AV_JOB_NSTATES]. */
 int av_cache_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]);
 
+/* ---- for the parameter studies' tables (sweep_store.h) ---------------------------------- */
+
+/** Whether a result is stored under key, without reading it. Returns 1, 0, or -1 on error. */
+int av_cache_result_has(av_cache *c, const char *key);
+/** The connection itself, for a module that keeps tables of its own (never closed by it). */
+struct sqlite3 *av_cache_sqlite(av_cache *c);
+/**
+ * Begin a write transaction (BEGIN IMMEDIATE, queued behind this process's other writers)
+ * and end it: av_cache_end() commits when ok, else rolls back. Every successful
+ * av_cache_begin() is paired with one av_cache_end(). Return 0, or -1.
+ */
+int av_cache_begin(av_cache *c);
+int av_cache_end(av_cache *c, int ok);
+
 #endif

@@ -221,16 +221,26 @@ fail:
 }
 
 int av_jobs_submit(av_jobs *j, int64_t id) {
+    return av_jobs_submit_all(j, &id, 1);
+}
+
+int av_jobs_submit_all(av_jobs *j, const int64_t *ids, int n) {
     int rc = AV_SUBMIT_OK;
     pthread_mutex_lock(&j->lock);
     if (j->stopping)
         rc = AV_SUBMIT_STOPPING;
     else if (j->queue.len >= j->queue_limit)
         rc = AV_SUBMIT_FULL;
-    else if (av_jobq_push(&j->queue, id) != 0)
-        rc = AV_SUBMIT_NOMEM;
-    else
+    for (int i = 0; rc == AV_SUBMIT_OK && i < n; i++)
+        if (av_jobq_push(&j->queue, ids[i]) != 0) {
+            rc = AV_SUBMIT_NOMEM;
+            while (i-- > 0) /* all or none */
+                av_jobq_remove(&j->queue, ids[i]);
+        }
+    if (rc == AV_SUBMIT_OK && n == 1)
         pthread_cond_signal(&j->wake);
+    else if (rc == AV_SUBMIT_OK)
+        pthread_cond_broadcast(&j->wake);
     pthread_mutex_unlock(&j->lock);
     return rc;
 }

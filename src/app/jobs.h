@@ -44,6 +44,13 @@ av_jobs *av_jobs_start(const char *db_path, int workers, int queue_limit, char *
 int av_jobs_submit(av_jobs *j, int64_t id);
 
 /**
+ * Queue the n jobs of a parameter study at once, all or none: admitted, as one submission,
+ * while fewer than queue_limit jobs wait (a study may then take the queue past the limit
+ * by its own size, at most AV_SWEEP_MAX_VARIANTS). Returns as av_jobs_submit().
+ */
+int av_jobs_submit_all(av_jobs *j, const int64_t *ids, int n);
+
+/**
  * Cancel job id: a waiting job leaves the queue (AV_CANCEL_DEQUEUED; the caller records the
  * new state), a running one is told to stop at its next step (AV_CANCEL_SIGNALLED; the
  * worker records "cancelled"). AV_CANCEL_UNKNOWN when the pool holds no such job.

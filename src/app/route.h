@@ -22,7 +22,13 @@ typedef enum {
     AV_R_HEALTH,     /* GET /api/v1/health */
     AV_R_METRICS,    /* GET /metrics */
     AV_R_INDEX,      /* GET / */
-    AV_R_STATIC      /* GET /{file}: any other path outside /api/ */
+    AV_R_STATIC,     /* GET /{file}: any other path outside /api/ */
+    /* parameter studies (sweeps.h); {id} is a sweep id, in av_route_hit.job */
+    AV_R_SWEEPS_SUBMIT, /* POST /api/v1/sweeps */
+    AV_R_SWEEPS,        /* GET /api/v1/sweeps */
+    AV_R_SWEEP,         /* GET /api/v1/sweeps/{id} */
+    AV_R_SWEEP_CANCEL,  /* DELETE /api/v1/sweeps/{id} */
+    AV_R_SWEEP_TABLE    /* GET /api/v1/sweeps/{id}/table */
 } av_route_id;
 
 typedef struct av_route {

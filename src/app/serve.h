@@ -11,6 +11,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include <cjson/cJSON.h>
+
 #include "jobs.h"
 #include "route.h"
 
@@ -78,6 +80,15 @@ double av_mono_s(void);
  */
 void av_api_error(av_response *resp, unsigned status, const char *code, const char *path,
                   const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+
+/** Answer with a JSON object (deleted here); 500 when it is NULL or cannot be printed. */
+void av_api_reply_json(av_response *resp, unsigned status, cJSON *obj);
+
+/**
+ * The ?limit= of a list (1..max) into *limit, which keeps its default when absent.
+ * Returns 1, or answers 400 and returns 0.
+ */
+int av_api_limit(const av_request *req, av_response *resp, long max, long *limit);
 
 /** Answer one routed request (req->hit from av_route_match()). */
 void av_api_handle(av_server *s, const av_request *req, av_response *resp);
