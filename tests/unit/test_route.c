@@ -147,12 +147,9 @@ static void test_openapi_matches_routes(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_api_paths),
-        cmocka_unit_test(test_bad_ids_are_not_found),
-        cmocka_unit_test(test_method_not_allowed),
-        cmocka_unit_test(test_web_paths),
-        cmocka_unit_test(test_sweep_paths),
-        cmocka_unit_test(test_openapi_matches_routes),
+        cmocka_unit_test(test_api_paths),          cmocka_unit_test(test_bad_ids_are_not_found),
+        cmocka_unit_test(test_method_not_allowed), cmocka_unit_test(test_web_paths),
+        cmocka_unit_test(test_sweep_paths),        cmocka_unit_test(test_openapi_matches_routes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
