@@ -12,6 +12,7 @@ int av_cmd_run(int argc, char **argv);
 int av_cmd_validate(int argc, char **argv);
 int av_cmd_material(int argc, char **argv);
 int av_cmd_serve(int argc, char **argv);
+int av_cmd_sweep(int argc, char **argv);
 
 /**
  * Read a whole file (or "-" for standard input) into a NUL-terminated buffer the caller

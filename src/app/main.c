@@ -16,6 +16,8 @@ static int usage(FILE *out) {
           "  avanet serve [--listen 127.0.0.1] [--port 8080] [--db avanet.db] [--web web]"
           " [--workers N]\n"
           "                [--token-file F] [--budget-s S] [--queue N] [--cases DIR]\n"
+          "  avanet sweep SWEEP.json [-o TABLE] [--threads N] [--quiet] | --emit DIR\n"
+          "  avanet sweep --collect DIR [-o TABLE]\n"
           "  avanet version\n",
           out);
     return out == stdout ? AV_EXIT_OK : AV_EXIT_INPUT;
@@ -30,6 +32,7 @@ int main(int argc, char **argv) {
     if (strcmp(cmd, "validate") == 0) return av_cmd_validate(argc - 1, argv + 1);
     if (strcmp(cmd, "material") == 0) return av_cmd_material(argc - 1, argv + 1);
     if (strcmp(cmd, "serve") == 0) return av_cmd_serve(argc - 1, argv + 1);
+    if (strcmp(cmd, "sweep") == 0) return av_cmd_sweep(argc - 1, argv + 1);
     if (strcmp(cmd, "version") == 0) {
         printf("%s\n", AV_SOLVER_NAME);
         return AV_EXIT_OK;
