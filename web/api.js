@@ -44,6 +44,13 @@ export async function jobs(limit = 15) {
   return list(r.body, 'jobs');
 }
 
+// Parameter studies (API.md "Sweeps").
+export const submitSweep = (body) => call('POST', '/sweeps', body);
+export const sweep = (id) => call('GET', `/sweeps/${encodeURIComponent(id)}`);
+export const cancelSweep = (id) => call('DELETE', `/sweeps/${encodeURIComponent(id)}`);
+/** URL of a study's table: format "csv" or "json". */
+export const sweepTableUrl = (id, format) => `${BASE}/sweeps/${encodeURIComponent(id)}/table?format=${format}`;
+
 /** URL of a result download: format is "" (JSON), "csv" or "vtk". */
 export function downloadUrl(id, format) {
   const u = `${BASE}/jobs/${encodeURIComponent(id)}/result`;

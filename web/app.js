@@ -7,6 +7,7 @@ import { drawFront } from './frontview.js';
 import { drawHeat, FIELDS } from './heatmap.js';
 import { drawNet, resetView, setDeflectionScale } from './net3d.js';
 import { drawHistory, resizePlots } from './plots.js';
+import { initSweep } from './sweep.js';
 import * as tables from './tables.js';
 import { el } from './util.js';
 
@@ -331,6 +332,7 @@ async function start() {
   const m = /^#job=(.+)$/.exec(location.hash);
   if (m) openJob(decodeURIComponent(m[1]));
   if (!editor.value && state.examples.length) setDesign(structuredClone(state.examples[0].design));
+  initSweep({ design: () => state.design, openJob });
   document.body.dataset.ready = '1';
 }
 start();

@@ -72,6 +72,23 @@ export async function startDaemon() {
   };
 }
 
+/**
+ * Start the daemon and the browser in a test file's before() and stop them in its after()
+ * (node:test's hooks, passed in). Returns { daemon, browser }, filled once before() ran.
+ */
+export function withDaemonAndBrowser(before, after) {
+  const ctx = { daemon: null, browser: null };
+  before(async () => {
+    ctx.daemon = await startDaemon();
+    ctx.browser = await launchBrowser();
+  });
+  after(async () => {
+    if (ctx.browser) await ctx.browser.close();
+    if (ctx.daemon) await ctx.daemon.stop();
+  });
+  return ctx;
+}
+
 export function launchBrowser() {
   return chromium.launch({
     executablePath: '/usr/lib/chromium/chromium',

@@ -7,20 +7,9 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
-import { launchBrowser, newPage, startDaemon } from './harness.mjs';
+import { newPage, withDaemonAndBrowser } from './harness.mjs';
 
-let daemon;
-let browser;
-
-before(async () => {
-  daemon = await startDaemon();
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  if (browser) await browser.close();
-  if (daemon) await daemon.stop();
-});
+const ctx = withDaemonAndBrowser(before, after);
 
 test('a periodic row is drawn with each wire between neighbours, across the seam to the image', async () => {
   const root = path.resolve(import.meta.dirname, '../..');
@@ -36,8 +25,8 @@ test('a periodic row is drawn with each wire between neighbours, across the seam
   assert.equal(net.wire_wrap.length, net.wires.length);
   assert.ok(net.wire_wrap.some((k) => k !== 0), 'some wires cross the seam');
 
-  const page = await newPage(browser);
-  await page.goto(`${daemon.base}/`);
+  const page = await newPage(ctx.browser);
+  await page.goto(`${ctx.daemon.base}/`);
   await page.waitForSelector('body[data-ready]');
   // in-plane (x2, x3) lengths of the wires as listed and as drawn
   const spans = await page.evaluate(async (n) => {
