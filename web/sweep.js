@@ -193,6 +193,18 @@ export function initSweep({ design, openJob }) {
     state.plot = new uPlot(opts, [x, y, sn], box);
   }
 
+  // A new field starts from its value: half to one and a half times it, in five steps.
+  function suggest() {
+    const v = numericFields(design()).find(([p]) => p === $('sweep-field').value);
+    if (!v || v[1] === 0) return;
+    const values = sweepValues('range', '', 0.5 * v[1], 1.5 * v[1], 5);
+    $('sweep-start').value = values[0];
+    $('sweep-stop').value = values[4];
+    $('sweep-count').value = 5;
+    $('sweep-values').value = values.join(', ');
+  }
+
+  $('sweep-field').addEventListener('change', suggest);
   $('sweep-mode').addEventListener('change', showMode);
   $('sweep-field').addEventListener('focus', refreshFields);
   $('sweep-refresh').addEventListener('click', refreshFields);

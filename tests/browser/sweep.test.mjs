@@ -21,6 +21,9 @@ test('a study over snow thickness runs from the panel; table, chart and CSV foll
   // Every number of the design is offered, the thickness among them.
   const offered = await page.$$eval('#sweep-field option', (os) => os.map((o) => o.value));
   assert.ok(offered.includes(FIELD) && offered.includes('/structure/net/sag_m'), offered.join(' '));
+  await page.selectOption('#sweep-field', '/structure/net/sag_m');
+  // A chosen field's values start around its value (sag 0.2 m: 0.1 to 0.3 m).
+  assert.deepEqual([await page.inputValue('#sweep-start'), await page.inputValue('#sweep-stop')], ['0.1', '0.3']);
   await page.selectOption('#sweep-field', FIELD);
   await page.selectOption('#sweep-mode', 'range');
   await page.fill('#sweep-start', '0.6');
