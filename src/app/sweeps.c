@@ -8,7 +8,8 @@
  * against the budget, insert the jobs, record the study, queue its jobs all at once; a
  * refusal from the queue (429, 503) removes what was inserted.
  *
- * A variant's "status" is its job's state, "missing" when the job row is gone; the table's
+ * A variant's "status" is its job's state; when the job row is gone, "done" if its figures
+ * were recorded, else "missing" (counts.missing counts both). The table's
  * status column is the result's status ("ok", "unstable", "failed") once there is one.
  * The study's status: "queued" until a variant starts or ends, "running" while any waits
  * or runs, then "cancelled" if any was cancelled, else "done".

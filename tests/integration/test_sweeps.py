@@ -6,6 +6,7 @@ import copy
 import csv
 import io
 import json
+import sqlite3
 import subprocess
 import time
 
@@ -212,3 +213,29 @@ def test_cli_local_emit_collect_and_daemon_agree(serve, tmp_path):
     assert err["variant"] == 1 and err["path"] == THICKNESS
     assert run_cli("--help", cwd=tmp_path).returncode == 0
     assert run_cli(cwd=tmp_path).returncode == 2
+
+
+def test_study_survives_restart_and_pruned_jobs(serve, tmp_path):
+    d = serve("--workers", "1")
+    slow = d.submit(long_design()).json()  # holds the only worker past the shutdown
+    assert d.wait(slow["job"], states=("running",))["status"] == "running"
+    sub = d.post("/api/v1/sweeps", study([0.7, 0.9])).json()
+    assert d.stop() == 0
+    # Started again on the same database, the study's queued variants run as any job.
+    again = serve("--workers", "1")
+    assert again.get(f"/api/v1/sweeps/{sub['sweep']}").json()["status"] in ("queued", "running")
+    again.request("DELETE", f"/api/v1/jobs/{slow['job']}")
+    s = wait_sweep(again, sub["sweep"])
+    assert s["status"] == "done" and s["counts"]["done"] == 2, s
+    table = again.get(f"/api/v1/sweeps/{sub['sweep']}/table?format=csv").body.decode()
+    assert again.stop() == 0
+    # Jobs pruned away (as a retention policy may): the study keeps the figures it read.
+    con = sqlite3.connect(tmp_path / "avanet.db")
+    with con:
+        con.execute(f"DELETE FROM jobs WHERE id IN ({','.join('?' * len(sub['jobs']))})", sub["jobs"])
+    con.close()
+    third = serve("--workers", "1")
+    s = third.get(f"/api/v1/sweeps/{sub['sweep']}").json()
+    assert [v["status"] for v in s["variants"]] == ["done", "done"]
+    assert s["counts"]["missing"] == 2 and s["status"] == "done"
+    assert third.get(f"/api/v1/sweeps/{sub['sweep']}/table?format=csv").body.decode() == table
