@@ -292,7 +292,9 @@ static int read_jobs(av_server *s, av_cache *db, view *w) {
             w->counts[st]++;
         w->progress_all += w->progress[i] / w->n;
     }
-    return av_sweep_store_outcomes(db, w->rec.id, w->vars, w->n);
+    /* Not recording them only costs a re-read next time (the error is logged). */
+    av_sweep_store_outcomes(db, w->rec.id, w->vars, w->n);
+    return 0;
 }
 
 /* Load study id into *w; answers 404 or 500 and returns 0 when it cannot. */
