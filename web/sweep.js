@@ -81,7 +81,8 @@ export function initSweep({ design, openJob }) {
     }
     const path = $('sweep-field').value;
     const base = design();
-    const body = { name: `${base.name || 'design'}: ${path}`, base, vary: [{ path, values }] };
+    // The study's name is at most 200 bytes (src/io/sweep.c); a long design name is cut.
+    const body = { name: `${(base.name || 'design').slice(0, 80)}: ${path}`.slice(0, 190), base, vary: [{ path, values }] };
     say('Submitting the study…');
     let r;
     try {
