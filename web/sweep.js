@@ -49,6 +49,14 @@ export function sweepValues(mode, list, start, stop, count) {
   return Array.from({ length: n }, (_, i) => Number((a + ((b - a) * i) / (n - 1)).toPrecision(12)));
 }
 
+/** s cut to at most n bytes of UTF-8 (a study's name is at most 200, src/io/sweep.c). */
+function cutBytes(s, n) {
+  const utf8 = new TextEncoder();
+  let out = s;
+  while (utf8.encode(out).length > n) out = out.slice(0, -1);
+  return out;
+}
+
 export function initSweep({ design, openJob }) {
   const state = { sweep: null, timer: null, plot: null, last: null };
 
@@ -81,8 +89,7 @@ export function initSweep({ design, openJob }) {
     }
     const path = $('sweep-field').value;
     const base = design();
-    // The study's name is at most 200 bytes (src/io/sweep.c); a long design name is cut.
-    const body = { name: `${(base.name || 'design').slice(0, 80)}: ${path}`.slice(0, 190), base, vary: [{ path, values }] };
+    const body = { name: cutBytes(`${base.name || 'design'}: ${path}`, 200), base, vary: [{ path, values }] };
     say('Submitting the study…');
     let r;
     try {
