@@ -456,29 +456,20 @@ typedef void (*handler)(av_server *s, const av_request *req, av_response *resp);
 
 /* Indexed by av_route_id. */
 static const handler handlers[] = {
-    [AV_R_DESIGNS] = submit_design,
-    [AV_R_VALIDATE] = validate_design,
-    [AV_R_JOBS] = list_jobs,
-    [AV_R_JOB] = get_job,
-    [AV_R_JOB_CANCEL] = cancel_job,
-    [AV_R_JOB_RESULT] = job_result,
-    [AV_R_MATERIAL] = material,
-    [AV_R_EXAMPLES] = examples,
-    [AV_R_OPENAPI] = openapi,
-    [AV_R_HEALTH] = health,
-    [AV_R_METRICS] = metrics,
-    [AV_R_INDEX] = web_file,
+    [AV_R_DESIGNS] = submit_design, [AV_R_VALIDATE] = validate_design,
+    [AV_R_JOBS] = list_jobs,        [AV_R_JOB] = get_job,
+    [AV_R_JOB_CANCEL] = cancel_job, [AV_R_JOB_RESULT] = job_result,
+    [AV_R_MATERIAL] = material,     [AV_R_EXAMPLES] = examples,
+    [AV_R_OPENAPI] = openapi,       [AV_R_HEALTH] = health,
+    [AV_R_METRICS] = metrics,       [AV_R_INDEX] = web_file,
     [AV_R_STATIC] = web_file,
-    /* parameter studies: sweeps.c */
-    [AV_R_SWEEPS_SUBMIT] = av_api_sweep_submit,
-    [AV_R_SWEEPS] = av_api_sweeps_list,
-    [AV_R_SWEEP] = av_api_sweep_get,
-    [AV_R_SWEEP_CANCEL] = av_api_sweep_cancel,
-    [AV_R_SWEEP_TABLE] = av_api_sweep_table,
 };
 
 void av_api_handle(av_server *s, const av_request *req, av_response *resp) {
     unsigned id = (unsigned)req->hit.id;
-    if (id < sizeof handlers / sizeof handlers[0] && handlers[id]) handlers[id](s, req, resp);
+    if (id < sizeof handlers / sizeof handlers[0] && handlers[id])
+        handlers[id](s, req, resp);
+    else
+        av_api_sweeps_handle(s, req, resp); /* the parameter studies' routes (sweeps.c) */
     if (!resp->status) av_api_error(resp, 500, "internal", "", "no answer");
 }

@@ -164,7 +164,7 @@ static void refused(av_server *s, int rc, av_response *resp) {
         av_api_error(resp, 500, "internal", "", "out of memory");
 }
 
-void av_api_sweep_submit(av_server *s, const av_request *req, av_response *resp) {
+static void av_api_sweep_submit(av_server *s, const av_request *req, av_response *resp) {
     av_errors e;
     submission u = {0};
     av_cache *db = NULL;
@@ -371,14 +371,14 @@ static cJSON *sweep_json(const view *w, int with_variants) {
     return o;
 }
 
-void av_api_sweep_get(av_server *s, const av_request *req, av_response *resp) {
+static void av_api_sweep_get(av_server *s, const av_request *req, av_response *resp) {
     view w;
     if (!load(s, req->hit.job, resp, &w)) return;
     av_api_reply_json(resp, 200, sweep_json(&w, 1));
     view_free(&w);
 }
 
-void av_api_sweep_table(av_server *s, const av_request *req, av_response *resp) {
+static void av_api_sweep_table(av_server *s, const av_request *req, av_response *resp) {
     const char *format = req->format ? req->format : "json";
     int csv = strcmp(format, "csv") == 0;
     if (!csv && strcmp(format, "json") != 0) {
@@ -424,7 +424,7 @@ void av_api_sweep_table(av_server *s, const av_request *req, av_response *resp) 
     view_free(&w);
 }
 
-void av_api_sweep_cancel(av_server *s, const av_request *req, av_response *resp) {
+static void av_api_sweep_cancel(av_server *s, const av_request *req, av_response *resp) {
     view w;
     if (!load(s, req->hit.job, resp, &w)) return;
     av_cache *db = av_cache_thread(s->cfg.db_path);
@@ -458,7 +458,7 @@ void av_api_sweep_cancel(av_server *s, const av_request *req, av_response *resp)
     view_free(&w);
 }
 
-void av_api_sweeps_list(av_server *s, const av_request *req, av_response *resp) {
+static void av_api_sweeps_list(av_server *s, const av_request *req, av_response *resp) {
     long limit = 20;
     if (!av_api_limit(req, resp, 100, &limit)) return;
     int64_t ids[100];
@@ -481,4 +481,22 @@ void av_api_sweeps_list(av_server *s, const av_request *req, av_response *resp) 
         view_free(&w);
     }
     av_api_reply_json(resp, 200, out);
+}
+
+typedef void (*handler)(av_server *s, const av_request *req, av_response *resp);
+
+static const struct {
+    av_route_id id;
+    handler fn;
+} routes[] = {
+    {AV_R_SWEEPS_SUBMIT, av_api_sweep_submit},
+    {AV_R_SWEEPS, av_api_sweeps_list},
+    {AV_R_SWEEP, av_api_sweep_get},
+    {AV_R_SWEEP_CANCEL, av_api_sweep_cancel},
+    {AV_R_SWEEP_TABLE, av_api_sweep_table},
+};
+
+void av_api_sweeps_handle(av_server *s, const av_request *req, av_response *resp) {
+    for (size_t i = 0; i < sizeof routes / sizeof routes[0]; i++)
+        if (routes[i].id == req->hit.id) routes[i].fn(s, req, resp);
 }

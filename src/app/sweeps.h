@@ -11,15 +11,15 @@
 
 #include "serve.h"
 
-/** POST /api/v1/sweeps: 202 {"sweep", "variants", "jobs", …}; 400, 422, 429, 503. */
-void av_api_sweep_submit(av_server *s, const av_request *req, av_response *resp);
-/** GET /api/v1/sweeps/{id}: the study, its status, progress and one row per variant. */
-void av_api_sweep_get(av_server *s, const av_request *req, av_response *resp);
-/** GET /api/v1/sweeps/{id}/table?format=csv|json: the table (avanet/sweep.h). */
-void av_api_sweep_table(av_server *s, const av_request *req, av_response *resp);
-/** DELETE /api/v1/sweeps/{id}: cancel the variants still queued (running ones finish). */
-void av_api_sweep_cancel(av_server *s, const av_request *req, av_response *resp);
-/** GET /api/v1/sweeps?limit=N: recent studies, newest first, without their variants. */
-void av_api_sweeps_list(av_server *s, const av_request *req, av_response *resp);
+/**
+ * Answer a request routed to one of the studies' routes (AV_R_SWEEPS_SUBMIT ..
+ * AV_R_SWEEP_TABLE in route.h); any other leaves resp untouched.
+ *   POST /api/v1/sweeps: 202 {"sweep", "variants", "jobs", ...}; 400, 422, 429, 503
+ *   GET /api/v1/sweeps/{id}: the study, its status, progress and one row per variant
+ *   GET /api/v1/sweeps/{id}/table?format=csv|json: the table (avanet/sweep.h)
+ *   DELETE /api/v1/sweeps/{id}: cancel the variants still queued (running ones finish)
+ *   GET /api/v1/sweeps?limit=N: recent studies, newest first, without their variants
+ */
+void av_api_sweeps_handle(av_server *s, const av_request *req, av_response *resp);
 
 #endif
