@@ -37,6 +37,23 @@ static void test_api_paths(void **state) {
     assert_int_equal(h.id, AV_R_HEALTH);
     assert_int_equal(route("GET", "/metrics", &h), 200);
     assert_int_equal(h.id, AV_R_METRICS);
+    /* parameter studies: {id} is a sweep id */
+    assert_int_equal(route("POST", "/api/v1/sweeps", &h), 200);
+    assert_int_equal(h.id, AV_R_SWEEPS_SUBMIT);
+    assert_int_equal(route("GET", "/api/v1/sweeps", &h), 200);
+    assert_int_equal(h.id, AV_R_SWEEPS);
+    assert_int_equal(route("GET", "/api/v1/sweeps/12", &h), 200);
+    assert_int_equal(h.id, AV_R_SWEEP);
+    assert_true(h.job == 12);
+    assert_int_equal(route("DELETE", "/api/v1/sweeps/3", &h), 200);
+    assert_int_equal(h.id, AV_R_SWEEP_CANCEL);
+    assert_int_equal(route("GET", "/api/v1/sweeps/3/table", &h), 200);
+    assert_int_equal(h.id, AV_R_SWEEP_TABLE);
+    assert_int_equal(route("GET", "/api/v1/sweeps/0", &h), 404);
+    assert_int_equal(route("PUT", "/api/v1/sweeps/3", &h), 405);
+    assert_string_equal(h.allow, "GET, HEAD, DELETE");
+    assert_int_equal(route("DELETE", "/api/v1/sweeps", &h), 405);
+    assert_string_equal(h.allow, "POST, GET, HEAD");
 }
 
 static void test_bad_ids_are_not_found(void **state) {
@@ -75,27 +92,6 @@ static void test_web_paths(void **state) {
     /* The API namespace never falls through to files. */
     assert_int_equal(route("GET", "/api/v1/nothing", &h), 404);
     assert_int_equal(route("GET", "/api/", &h), 404);
-}
-
-static void test_sweep_paths(void **state) {
-    (void)state;
-    av_route_hit h;
-    assert_int_equal(route("POST", "/api/v1/sweeps", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEPS_SUBMIT);
-    assert_int_equal(route("GET", "/api/v1/sweeps", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEPS);
-    assert_int_equal(route("GET", "/api/v1/sweeps/12", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEP);
-    assert_true(h.job == 12);
-    assert_int_equal(route("DELETE", "/api/v1/sweeps/3", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEP_CANCEL);
-    assert_int_equal(route("GET", "/api/v1/sweeps/3/table", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEP_TABLE);
-    assert_int_equal(route("GET", "/api/v1/sweeps/0", &h), 404);
-    assert_int_equal(route("PUT", "/api/v1/sweeps/3", &h), 405);
-    assert_string_equal(h.allow, "GET, HEAD, DELETE");
-    assert_int_equal(route("DELETE", "/api/v1/sweeps", &h), 405);
-    assert_string_equal(h.allow, "POST, GET, HEAD");
 }
 
 /* "get" -> "GET" */
@@ -147,9 +143,11 @@ static void test_openapi_matches_routes(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_api_paths),          cmocka_unit_test(test_bad_ids_are_not_found),
-        cmocka_unit_test(test_method_not_allowed), cmocka_unit_test(test_web_paths),
-        cmocka_unit_test(test_sweep_paths),        cmocka_unit_test(test_openapi_matches_routes),
+        cmocka_unit_test(test_api_paths),
+        cmocka_unit_test(test_bad_ids_are_not_found),
+        cmocka_unit_test(test_method_not_allowed),
+        cmocka_unit_test(test_web_paths),
+        cmocka_unit_test(test_openapi_matches_routes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
