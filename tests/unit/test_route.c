@@ -38,17 +38,22 @@ static void test_api_paths(void **state) {
     assert_int_equal(route("GET", "/metrics", &h), 200);
     assert_int_equal(h.id, AV_R_METRICS);
     /* parameter studies: {id} is a sweep id */
-    assert_int_equal(route("POST", "/api/v1/sweeps", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEPS_SUBMIT);
-    assert_int_equal(route("GET", "/api/v1/sweeps", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEPS);
-    assert_int_equal(route("GET", "/api/v1/sweeps/12", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEP);
-    assert_true(h.job == 12);
-    assert_int_equal(route("DELETE", "/api/v1/sweeps/3", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEP_CANCEL);
-    assert_int_equal(route("GET", "/api/v1/sweeps/3/table", &h), 200);
-    assert_int_equal(h.id, AV_R_SWEEP_TABLE);
+    static const struct {
+        const char *method, *path;
+        av_route_id id;
+        int64_t sweep;
+    } sweeps[] = {
+        {"POST", "/api/v1/sweeps", AV_R_SWEEPS_SUBMIT, 0},
+        {"GET", "/api/v1/sweeps", AV_R_SWEEPS, 0},
+        {"GET", "/api/v1/sweeps/12", AV_R_SWEEP, 12},
+        {"DELETE", "/api/v1/sweeps/3", AV_R_SWEEP_CANCEL, 3},
+        {"GET", "/api/v1/sweeps/3/table", AV_R_SWEEP_TABLE, 3},
+    };
+    for (size_t i = 0; i < sizeof sweeps / sizeof sweeps[0]; i++) {
+        assert_int_equal(route(sweeps[i].method, sweeps[i].path, &h), 200);
+        assert_int_equal(h.id, sweeps[i].id);
+        assert_true(h.job == sweeps[i].sweep);
+    }
     assert_int_equal(route("GET", "/api/v1/sweeps/0", &h), 404);
     assert_int_equal(route("PUT", "/api/v1/sweeps/3", &h), 405);
     assert_string_equal(h.allow, "GET, HEAD, DELETE");
