@@ -14,6 +14,7 @@
 #include "cache.h"
 #include "metrics.h"
 #include "serve.h"
+#include "sweeps.h"
 #include "web.h"
 
 #define JSON_TYPE "application/json"
@@ -278,16 +279,21 @@ static void list_one(void *ctx, const av_job_row *row) {
     cJSON_AddItemToArray(l->array, job_json(l->s, row));
 }
 
+int av_api_limit(const av_request *req, av_response *resp, long max, long *limit) {
+    if (!req->limit) return 1;
+    char *end = NULL;
+    long v = strtol(req->limit, &end, 10);
+    if (!*req->limit || *end || v < 1 || v > max) {
+        av_api_error(resp, 400, "bad_query", "", "limit must be a whole number in 1..%ld", max);
+        return 0;
+    }
+    *limit = v;
+    return 1;
+}
+
 static void list_jobs(av_server *s, const av_request *req, av_response *resp) {
     long limit = 20;
-    if (req->limit) {
-        char *end = NULL;
-        limit = strtol(req->limit, &end, 10);
-        if (!*req->limit || *end || limit < 1 || limit > 1000) {
-            av_api_error(resp, 400, "bad_query", "", "limit must be a whole number in 1..1000");
-            return;
-        }
-    }
+    if (!av_api_limit(req, resp, 1000, &limit)) return;
     av_cache *db = db_or_fail(s, resp);
     if (!db) return;
     cJSON *out = cJSON_CreateObject();
@@ -442,6 +448,10 @@ static void openapi(av_server *s, const av_request *req, av_response *resp) {
     reply_text(resp, 200, JSON_TYPE, strdup(av_openapi_text()));
 }
 
+void av_api_reply_json(av_response *resp, unsigned status, cJSON *obj) {
+    reply_json(resp, status, obj);
+}
+
 typedef void (*handler)(av_server *s, const av_request *req, av_response *resp);
 
 /* Indexed by av_route_id. */
@@ -457,6 +467,9 @@ static const handler handlers[] = {
 
 void av_api_handle(av_server *s, const av_request *req, av_response *resp) {
     unsigned id = (unsigned)req->hit.id;
-    if (id < sizeof handlers / sizeof handlers[0] && handlers[id]) handlers[id](s, req, resp);
+    if (id < sizeof handlers / sizeof handlers[0] && handlers[id])
+        handlers[id](s, req, resp);
+    else
+        av_api_sweeps_handle(s, req, resp); /* the parameter studies' routes (sweeps.c) */
     if (!resp->status) av_api_error(resp, 500, "internal", "", "no answer");
 }

@@ -16,12 +16,14 @@ int av_cmd_run(int argc, char **argv);
 int av_cmd_validate(int argc, char **argv);
 int av_cmd_material(int argc, char **argv);
 int av_cmd_serve(int argc, char **argv);
+int av_cmd_sweep(int argc, char **argv);
 
 /* Their help, next to each command's option parsing (usage.h). */
 extern const av_command_help av_help_run;
 extern const av_command_help av_help_validate;
 extern const av_command_help av_help_material;
 extern const av_command_help av_help_serve;
+extern const av_command_help av_help_sweep;
 
 /**
  * Read a whole file (or "-" for standard input) into a NUL-terminated buffer the caller

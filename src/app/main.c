@@ -39,9 +39,13 @@ typedef struct command {
 } command;
 
 static const command commands[] = {
-    {&av_help_run, av_cmd_run},           {&av_help_validate, av_cmd_validate},
-    {&av_help_material, av_cmd_material}, {&av_help_serve, av_cmd_serve},
-    {&help_version, cmd_version},         {&help_help, cmd_help},
+    {&av_help_run, av_cmd_run},
+    {&av_help_validate, av_cmd_validate},
+    {&av_help_material, av_cmd_material},
+    {&av_help_serve, av_cmd_serve},
+    {&av_help_sweep, av_cmd_sweep},
+    {&help_version, cmd_version},
+    {&help_help, cmd_help},
 };
 enum { N_COMMANDS = sizeof commands / sizeof commands[0] };
 

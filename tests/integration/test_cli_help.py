@@ -14,7 +14,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 BIN = os.environ.get("AVANET_BIN", str(REPO / "build" / "avanet"))
-COMMANDS = ["run", "validate", "material", "serve", "version", "help"]
+COMMANDS = ["run", "validate", "material", "serve", "sweep", "version", "help"]
 
 
 def avanet(*args, cwd=None, binary=BIN):
