@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 import rows  # noqa: E402
 
 NAMES = ["FLOOR", "SETUP", "STEP", "STEP_NET", "STEP_FAIL", "NODE", "DIR_FAIL", "DIR_NL",
-         "DIR_NL_NET", "EXPLICIT", "EXPLICIT_DIR_FAIL", "EXPLICIT_DIR_NL"]
+         "DIR_NL_NET", "NET_SETTLE", "EXPLICIT", "EXPLICIT_DIR_FAIL", "EXPLICIT_DIR_NL"]
 RUNS = os.path.join(os.path.dirname(__file__), "cost_runs.json")
 
 
@@ -42,6 +42,26 @@ def designs():
         d = json.loads(json.dumps(base))
         d["simulation"]["accuracy"] = preset
         out.append((f"example_{preset}", d))
+    # the per-direction terms: failing linear bonds at finer quadratures, non-linear bonds,
+    # and the dynamic integrator on the same scenes
+    for name in ("two_span", "poles_only"):
+        ref = json.load(open(f"cases/reference/{name}.json"))
+        for q in ([16, 16], [32, 32], [64, 64]):
+            d = json.loads(json.dumps(ref))
+            d["simulation"]["quadrature"] = q
+            out.append((f"{name}_q{q[0]}", d))
+        for tag, exponent in (("nl3", 3.0),):
+            d = json.loads(json.dumps(ref))
+            for lay in d["snowpack"]["layers"]:
+                lay["ice"]["exponent"] = exponent
+            out.append((f"{name}_{tag}", d))
+        d = json.loads(json.dumps(ref))
+        d["simulation"]["integrator"] = "dynamic"
+        out.append((f"{name}_dynamic", d))
+        d = json.loads(json.dumps(d))
+        for lay in d["snowpack"]["layers"]:
+            lay["ice"]["exponent"] = 3.0
+        out.append((f"{name}_dynamic_nl3", d))
     for s in (2, 4, 8, 16, 32):
         out.append((f"row_{s}_draft", rows.row(s, "draft", 1.0)))
     out.append(("row_5_standard_5d", rows.row(5, "standard", 5.0)))
@@ -77,12 +97,15 @@ def main():
                    "runs": records}, open(RUNS, "w"), indent=1)
     a = np.array([r["terms"] for r in records], dtype=float)
     y = np.array([r["cpu_s"] for r in records])
-    scale = a.max(axis=0)
+    # the fit is on the runs that ran to their end: a dynamic run past its step cap stops
+    # at once (status failed), a diverging one at any time
+    fit = np.array([r["status"] == "ok" for r in records])
+    scale = a[fit].max(axis=0)
     scale[scale == 0] = 1.0
-    coef, _ = nnls((a / scale) / y[:, None], np.ones(len(y)))
+    coef, _ = nnls((a[fit] / scale) / y[fit][:, None], np.ones(int(fit.sum())))
     coef /= scale
     est = a @ coef
-    print(f"cost model fitted {time.strftime('%Y-%m-%d')} on {len(y)} runs, "
+    print(f"cost model fitted {time.strftime('%Y-%m-%d')} on {int(fit.sum())} of {len(y)} runs, "
           f"load average {os.getloadavg()[0]:.2f}\n")
     for n, c in zip(NAMES, coef):
         print(f"#define AV_COST_{n}_S {c:.2g}")
@@ -90,8 +113,10 @@ def main():
     for r, e in zip(records, est):
         print(f"| {r['name']} | {r['status']} | {r['cpu_s']:.3f} | {e:.3f} | {e / r['cpu_s']:.2f} |")
     ratio = est / y
-    print(f"\nratio estimate / measured: {ratio.min():.2f} to {ratio.max():.2f}; "
-          f"within 1.5x on {int(np.sum((ratio <= 1.5) & (ratio >= 1 / 1.5)))} of {len(y)}")
+    within = (ratio <= 1.5) & (ratio >= 1 / 1.5)
+    print(f"\nratio estimate / measured over the {int(fit.sum())} runs fitted (status ok): "
+          f"{ratio[fit].min():.2f} to {ratio[fit].max():.2f}, within 1.5x on "
+          f"{int(np.sum(within & fit))}; over all {len(y)}: within 1.5x on {int(np.sum(within))}")
 
 
 if __name__ == "__main__":

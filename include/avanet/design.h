@@ -92,7 +92,10 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  * (linear) or are non-linear:
  *
  *   FLOOR + SETUP N
- *   quasi-static, per creep step: STEP N + STEP_NET N (with a net) + STEP_FAIL N (bonds
+ *   quasi-static, once: NET_SETTLE N x nodes / width (with a net: the first steps' Newton
+ *     iterations, one or more for each wire that goes taut, grow with the net's nodes per
+ *     metre across the slope, and each costs in proportion to N)
+ *   per creep step: STEP N + STEP_NET N (with a net) + STEP_FAIL N (bonds
  *     that can fail) + NODE nodes + DIR_FAIL D_fail + (DIR_NL + DIR_NL_NET with a net) D_nl
  *   dynamic, per explicit step (av_dynamic_plan()): EXPLICIT N + EXPLICIT_DIR_FAIL D_fail
  *     + EXPLICIT_DIR_NL D_nl.
@@ -113,23 +116,25 @@ enum {
     AV_COST_T_DIR_FAIL,
     AV_COST_T_DIR_NL,
     AV_COST_T_DIR_NL_NET,
+    AV_COST_T_NET_SETTLE,
     AV_COST_T_EXPLICIT,
     AV_COST_T_EXPLICIT_DIR_FAIL,
     AV_COST_T_EXPLICIT_DIR_NL,
     AV_COST_TERMS
 };
 #define AV_COST_FLOOR_S 0.02
-#define AV_COST_SETUP_S 1.0e-5
-#define AV_COST_STEP_S 4.8e-7
-#define AV_COST_STEP_NET_S 1.5e-5
-#define AV_COST_STEP_FAIL_S 2.9e-6
-#define AV_COST_NODE_S 4.0e-5
-#define AV_COST_DIR_FAIL_S 1.3e-8
-#define AV_COST_DIR_NL_S 2.2e-6
-#define AV_COST_DIR_NL_NET_S 1.5e-5
-#define AV_COST_EXPLICIT_S 2.0e-7
-#define AV_COST_EXPLICIT_DIR_FAIL_S 1.0e-9
-#define AV_COST_EXPLICIT_DIR_NL_S 1.4e-7
+#define AV_COST_SETUP_S 6.4e-06
+#define AV_COST_STEP_S 1.2e-06
+#define AV_COST_STEP_NET_S 3.4e-07
+#define AV_COST_STEP_FAIL_S 0
+#define AV_COST_NODE_S 1.3e-05
+#define AV_COST_DIR_FAIL_S 2.4e-10
+#define AV_COST_DIR_NL_S 1.2e-06
+#define AV_COST_DIR_NL_NET_S 1.1e-05
+#define AV_COST_NET_SETTLE_S 1.9e-06
+#define AV_COST_EXPLICIT_S 7.7e-08
+#define AV_COST_EXPLICIT_DIR_FAIL_S 0
+#define AV_COST_EXPLICIT_DIR_NL_S 1e-08
 /** Seconds per unit of each term, indexed by AV_COST_T_*. */
 extern const double av_cost_coef_s[AV_COST_TERMS];
 /** The scene's count of each term (units as above) into t. */

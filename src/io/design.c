@@ -660,6 +660,7 @@ const double av_cost_coef_s[AV_COST_TERMS] = {
     [AV_COST_T_DIR_FAIL] = AV_COST_DIR_FAIL_S,
     [AV_COST_T_DIR_NL] = AV_COST_DIR_NL_S,
     [AV_COST_T_DIR_NL_NET] = AV_COST_DIR_NL_NET_S,
+    [AV_COST_T_NET_SETTLE] = AV_COST_NET_SETTLE_S,
     [AV_COST_T_EXPLICIT] = AV_COST_EXPLICIT_S,
     [AV_COST_T_EXPLICIT_DIR_FAIL] = AV_COST_EXPLICIT_DIR_FAIL_S,
     [AV_COST_T_EXPLICIT_DIR_NL] = AV_COST_EXPLICIT_DIR_NL_S,
@@ -703,6 +704,7 @@ void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
     t[AV_COST_T_DIR_FAIL] = steps * dir_work;
     t[AV_COST_T_DIR_NL] = steps * nl_work;
     t[AV_COST_T_DIR_NL_NET] = steps * nl_work * net;
+    t[AV_COST_T_NET_SETTLE] = net * size * nodes / s->width_m;
 }
 
 double av_design_cost_s(const av_scene *s) {

@@ -330,9 +330,10 @@ static void expect_terms(const av_scene *s, const double want[AV_COST_TERMS]) {
     assert_true(fabs(av_design_cost_s(s) - cost) <= 1e-12 * cost);
 }
 
-/* Quasi-static terms: the floor, N = cells + net nodes once, and per step N (and N again
- * with a net, and with bonds that can fail), the nodes, D = faces x directions of the
- * failing layers. The reference scenes' bonds have a finite failure stress. */
+/* Quasi-static terms: the floor, N = cells + net nodes once (and, with a net, N x nodes
+ * per metre across the slope), and per step N (and N again with a net, and with bonds
+ * that can fail), the nodes, D = faces x directions of the failing layers. The reference
+ * scenes' bonds have a finite failure stress. */
 static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
@@ -354,7 +355,8 @@ static void test_cost_model(void **state) {
                                              [AV_COST_T_STEP_NET] = 4 * 555,
                                              [AV_COST_T_STEP_FAIL] = 4 * 555,
                                              [AV_COST_T_NODE] = 4 * 75,
-                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 119 * 48});
+                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 119 * 48,
+                                             [AV_COST_T_NET_SETTLE] = 555.0 * 75 / 6});
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.05;
