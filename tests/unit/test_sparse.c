@@ -1,0 +1,157 @@
+/*
+ * test_sparse.c — the tangent's sparse Cholesky (src/core/sparse.c): solutions against
+ * GSL's dense Cholesky of the same matrix (an independent factorisation), a pattern that
+ * is kept while it holds and analysed anew when it changes, the refactorisation skipped
+ * for equal values, and the errors: a pair outside the pattern, a matrix that is not
+ * positive definite, a solve without a factor.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <gsl/gsl_linalg.h>
+#include <math.h>
+#include <stdlib.h>
+
+#include "../../src/core/model.h"
+
+/* A ring of n unknowns (a periodic row: i couples to i + 1 and n - 1 to 0) with a coupling
+ * to i + stride as well, each coupling of stiffness k between its two unknowns, and a
+ * diagonal ground spring g: symmetric, positive definite for g > 0. */
+typedef struct ring {
+    int n, stride;
+    double k, g;
+} ring;
+
+static void ring_pairs(const ring *r, void (*f)(void *, int, int, double), void *ctx) {
+    for (int i = 0; i < r->n; i++) {
+        int nb[2] = {(i + 1) % r->n, (i + r->stride) % r->n};
+        for (int q = 0; q < 2; q++) {
+            f(ctx, i, i, r->k);
+            f(ctx, nb[q], nb[q], r->k);
+            f(ctx, i, nb[q], -r->k);
+        }
+        f(ctx, i, i, r->g);
+    }
+}
+
+static void add_sparse(void *ctx, int i, int j, double v) {
+    assert_int_equal(av_sparse_add(ctx, i, j, v), AV_OK);
+}
+
+static void add_pattern(void *ctx, int i, int j, double v) {
+    (void)v;
+    assert_int_equal(av_sparse_pattern_add(ctx, i, j), AV_OK);
+}
+
+typedef struct dense {
+    gsl_matrix *a;
+} dense;
+
+static void add_dense(void *ctx, int i, int j, double v) {
+    gsl_matrix *a = ((dense *)ctx)->a;
+    *gsl_matrix_ptr(a, (size_t)i, (size_t)j) += v;
+    if (i != j) *gsl_matrix_ptr(a, (size_t)j, (size_t)i) += v;
+}
+
+/* Factor the ring with s (pattern first, unless keep) and solve for b; compare with GSL. */
+static void check_ring(av_sparse *s, const ring *r, int pattern) {
+    int n = r->n;
+    if (pattern) {
+        av_sparse_pattern_begin(s, n);
+        ring_pairs(r, add_pattern, s);
+        assert_int_equal(av_sparse_pattern_end(s), AV_OK);
+    }
+    av_sparse_zero(s);
+    ring_pairs(r, add_sparse, s);
+    assert_int_equal(av_sparse_factor(s), AV_OK);
+    double *b = malloc(sizeof(double) * (size_t)n), *x = malloc(sizeof(double) * (size_t)n);
+    for (int i = 0; i < n; i++)
+        b[i] = sin(1.0 + i) + (i % 3);
+    assert_int_equal(av_sparse_solve(s, b, x), AV_OK);
+    dense d = {gsl_matrix_calloc((size_t)n, (size_t)n)};
+    ring_pairs(r, add_dense, &d);
+    gsl_vector_view bv = gsl_vector_view_array(b, (size_t)n);
+    gsl_vector *xd = gsl_vector_alloc((size_t)n);
+    assert_int_equal(gsl_linalg_cholesky_decomp1(d.a), 0);
+    assert_int_equal(gsl_linalg_cholesky_solve(d.a, &bv.vector, xd), 0);
+    double worst = 0.0, scale = 0.0;
+    for (int i = 0; i < n; i++) {
+        worst = fmax(worst, fabs(x[i] - gsl_vector_get(xd, (size_t)i)));
+        scale = fmax(scale, fabs(gsl_vector_get(xd, (size_t)i)));
+    }
+    assert_true(worst <= 1e-10 * scale);
+    gsl_vector_free(xd);
+    gsl_matrix_free(d.a);
+    free(b);
+    free(x);
+}
+
+static void test_solves_as_dense_cholesky(void **state) {
+    (void)state;
+    av_sparse *s = av_sparse_new();
+    assert_non_null(s);
+    ring r = {200, 17, 3.0, 1e-3}; /* stiff couplings, a weak ground: badly conditioned */
+    check_ring(s, &r, 1);
+    /* the same pattern, new values: the factor is recomputed, the analysis kept */
+    r.k = 40.0;
+    check_ring(s, &r, 1);
+    /* values only, no new pattern */
+    r.g = 2.0;
+    check_ring(s, &r, 0);
+    /* another pattern (other couplings, other size): analysed anew */
+    ring q = {150, 5, 1.0, 0.5};
+    check_ring(s, &q, 1);
+    av_sparse_free(s);
+}
+
+/* Equal values keep the factor: the solve is that of the factor already held. */
+static void test_equal_values_keep_the_factor(void **state) {
+    (void)state;
+    av_sparse *s = av_sparse_new();
+    ring r = {50, 7, 1.0, 0.1};
+    check_ring(s, &r, 1);
+    check_ring(s, &r, 1); /* same pattern and values: factor skipped, same solution */
+    av_sparse_free(s);
+}
+
+static void test_errors(void **state) {
+    (void)state;
+    av_sparse *s = av_sparse_new();
+    av_sparse_pattern_begin(s, 3);
+    assert_int_equal(av_sparse_pattern_add(s, 0, 1), AV_OK);
+    assert_int_equal(av_sparse_pattern_end(s), AV_OK);
+    double b[3] = {1, 2, 3}, x[3];
+    assert_int_equal(av_sparse_solve(s, b, x), AV_ENOCONV); /* nothing factored yet */
+    av_sparse_zero(s);
+    assert_int_equal(av_sparse_add(s, 0, 2, 1.0), AV_ENOCONV); /* (0, 2) is not in the pattern */
+    /* indefinite: diag(1, 1, -1) with a coupling */
+    assert_int_equal(av_sparse_add(s, 0, 0, 1.0), AV_OK);
+    assert_int_equal(av_sparse_add(s, 1, 1, 1.0), AV_OK);
+    assert_int_equal(av_sparse_add(s, 2, 2, -1.0), AV_OK);
+    assert_int_equal(av_sparse_add(s, 1, 0, 0.5), AV_OK);
+    assert_int_equal(av_sparse_factor(s), AV_ENOCONV);
+    assert_int_equal(av_sparse_solve(s, b, x), AV_ENOCONV);
+    /* made definite, it factors and solves */
+    av_sparse_zero(s);
+    av_sparse_add(s, 0, 0, 2.0);
+    av_sparse_add(s, 1, 1, 2.0);
+    av_sparse_add(s, 2, 2, 4.0);
+    av_sparse_add(s, 0, 1, 1.0);
+    assert_int_equal(av_sparse_factor(s), AV_OK);
+    assert_int_equal(av_sparse_solve(s, b, x), AV_OK);
+    /* [[2, 1], [1, 2]] x = [1, 2]: x = [0, 1]; 4 x2 = 3 */
+    assert_true(fabs(x[0]) < 1e-14 && fabs(x[1] - 1.0) < 1e-14 && fabs(x[2] - 0.75) < 1e-14);
+    av_sparse_free(s);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_solves_as_dense_cholesky),
+        cmocka_unit_test(test_equal_values_keep_the_factor),
+        cmocka_unit_test(test_errors),
+    };
+    return cmocka_run_group_tests_name("sparse", tests, NULL, NULL);
+}
