@@ -3,8 +3,11 @@
  *
  * Shutdown (SIGINT, SIGTERM): stop accepting connections, answer 503 to requests still
  * arriving on open ones, let running solves stop at their next step and return to
- * "queued", close the HTTP side, checkpoint the WAL and exit 0. Signals are blocked in
- * every thread and taken by sigwait() in this one, so no handler runs inside a worker.
+ * "queued", close the HTTP side, checkpoint the WAL and exit 0. The signals are blocked in
+ * every thread the service starts, so no handler runs inside a worker; their handler only
+ * writes the signal's number to a pipe this thread reads. (sigwait() alone is not enough:
+ * OpenBLAS starts its threads when it is loaded, before main, with the signals open, and
+ * one of them took SIGTERM's default action, killing the daemon mid-shutdown.)
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
@@ -157,6 +160,15 @@ static char *read_token(const char *path) {
     return t;
 }
 
+/* The stop signals' pipe: written by the handler, read by av_cmd_serve's thread. */
+static int stop_pipe[2] = {-1, -1};
+
+static void on_stop_signal(int sig) {
+    unsigned char b = (unsigned char)sig;
+    ssize_t n = write(stop_pipe[1], &b, 1); /* async-signal-safe; a full pipe has one already */
+    (void)n;
+}
+
 int av_cmd_serve(int argc, char **argv) {
     av_server s;
     char err[512];
@@ -177,11 +189,19 @@ int av_cmd_serve(int argc, char **argv) {
     s.examples = av_examples_load(s.cfg.cases_dir);
     s.started_s = av_mono_s();
 
-    /* Before any thread exists, so that every thread inherits the mask. */
+    /* Before the service's threads exist, so that each inherits the mask. */
     signal(SIGPIPE, SIG_IGN);
     sigemptyset(&set);
     sigaddset(&set, SIGINT);
     sigaddset(&set, SIGTERM);
+    if (pipe(stop_pipe) != 0) {
+        perror("avanet serve: pipe");
+        return AV_EXIT_INTERNAL;
+    }
+    struct sigaction sa = {.sa_handler = on_stop_signal};
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
     pthread_sigmask(SIG_BLOCK, &set, NULL);
 
     s.jobs = av_jobs_start(s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, err, sizeof err);
@@ -198,7 +218,13 @@ int av_cmd_serve(int argc, char **argv) {
         "avanet serve: listening on http://%s:%d (db %s, %d workers, queue %d, budget %g s%s)\n",
         s.cfg.listen, s.cfg.port, s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, s.cfg.budget_s,
         s.token ? ", token required" : "");
-    if (sigwait(&set, &sig) != 0) goto cleanup;
+    pthread_sigmask(SIG_UNBLOCK, &set, NULL);
+    unsigned char got = 0;
+    ssize_t n;
+    while ((n = read(stop_pipe[0], &got, 1)) < 0 && errno == EINTR)
+        ;
+    if (n != 1) goto cleanup;
+    sig = got;
     fprintf(stderr, "avanet serve: %s: shutting down\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
     rc = AV_EXIT_OK;
 cleanup:
