@@ -2,6 +2,7 @@
 # (Debian packages, as root) before they build; see scripts/deps.sh.
 
 PKGS    := libmicrohttpd libcjson sqlite3 gsl libcrypto
+PKGS    += zlib
 BUILD   ?= build
 CC      ?= gcc
 OPT     ?= -O2

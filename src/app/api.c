@@ -2,17 +2,21 @@
  * api.c — the handlers of the HTTP API (API.md "HTTP"). Handlers never solve: they
  * validate, look up the cache, queue and answer; the worker pool (jobs.c) does the work.
  */
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "avanet/design.h"
 #include "avanet/export.h"
 #include "avanet/material_io.h"
 #include "cache.h"
+#include "logline.h"
 #include "metrics.h"
+#include "request.h"
 #include "serve.h"
 #include "web.h"
 
@@ -42,15 +46,8 @@ static void reply_json(av_response *resp, unsigned status, cJSON *obj) {
     reply_text(resp, status, JSON_TYPE, text);
 }
 
-static void error_fill(av_response *resp, unsigned status, const char *code, const char *path,
-                       const char *message, const av_errors *all) {
-    cJSON *root = cJSON_CreateObject();
-    cJSON *err = cJSON_AddObjectToObject(root, "error");
-    cJSON_AddStringToObject(err, "code", code);
-    cJSON_AddStringToObject(err, "message", message);
-    cJSON_AddStringToObject(err, "path", path ? path : "");
-    /* Validation answers carry every error, not just the first. */
-    if (all && all->list) cJSON_AddItemToObject(root, "errors", cJSON_Duplicate(all->list, 1));
+/* Answer the error root (deleted here); its text, or the fixed out-of-memory error. */
+static void error_reply(av_response *resp, unsigned status, cJSON *root) {
     char *text = cJSON_PrintUnformatted(root);
     cJSON_Delete(root);
     free(resp->body);
@@ -59,6 +56,23 @@ static void error_fill(av_response *resp, unsigned status, const char *code, con
         text = strdup("{\"error\":{\"code\":\"internal\",\"message\":\"out of memory\","
                       "\"path\":\"\"}}");
     reply_text(resp, status, JSON_TYPE, text);
+}
+
+static cJSON *error_root(const char *code, const char *path, const char *message) {
+    cJSON *root = cJSON_CreateObject();
+    cJSON *err = cJSON_AddObjectToObject(root, "error");
+    cJSON_AddStringToObject(err, "code", code);
+    cJSON_AddStringToObject(err, "message", message);
+    cJSON_AddStringToObject(err, "path", path ? path : "");
+    return root;
+}
+
+static void error_fill(av_response *resp, unsigned status, const char *code, const char *path,
+                       const char *message, const av_errors *all) {
+    cJSON *root = error_root(code, path, message);
+    /* Validation answers carry every error, not just the first. */
+    if (all && all->list) cJSON_AddItemToObject(root, "errors", cJSON_Duplicate(all->list, 1));
+    error_reply(resp, status, root);
 }
 
 void av_api_error(av_response *resp, unsigned status, const char *code, const char *path,
@@ -112,21 +126,83 @@ static cJSON *read_design(const av_request *req, av_response *resp, double *cost
     return root;
 }
 
+/* Answer 422 too_expensive, with the estimate and the budget beside the error, when cost is
+ * over the budget; returns 1 then. */
+static int over_budget(const av_server *s, double cost, av_response *resp) {
+    if (cost <= s->cfg.budget_s) return 0;
+    char msg[160];
+    snprintf(msg, sizeof msg, "estimated cost %.3g s exceeds the budget of %.3g s (--budget-s)",
+             cost, s->cfg.budget_s);
+    cJSON *root = error_root("too_expensive", "", msg);
+    cJSON_AddNumberToObject(root, "estimated_cost_s", cost);
+    cJSON_AddNumberToObject(root, "budget_s", s->cfg.budget_s);
+    error_reply(resp, 422, root);
+    return 1;
+}
+
+/* The retention runs once every this many stored submissions (and at start). */
+#define AV_PRUNE_EVERY 32
+
+static void prune(av_server *s, av_cache *db) {
+    int64_t removed = 0;
+    if (av_cache_prune(db, s->cfg.keep_jobs, s->cfg.keep_days * 86400.0, &removed) == 0 &&
+        removed > 0)
+        av_log_line("retention: %lld finished job(s) removed", (long long)removed);
+}
+
+/* Whether a new solve may be stored and queued; answers 429, 503 or 507 when not. */
+static int room_for_solve(av_server *s, av_cache *db, av_response *resp) {
+    int64_t bytes = 0;
+    int rc = av_jobs_room(s->jobs);
+    if (rc == AV_SUBMIT_FULL) {
+        av_jobs_stats st;
+        av_jobs_stats_get(s->jobs, &st);
+        av_api_error(resp, 429, "queue_full", "",
+                     "%d jobs are waiting (the limit); retry when one has started", st.queue_depth);
+        resp->retry_after_s = AV_RETRY_QUEUE_S;
+        return 0;
+    }
+    if (rc == AV_SUBMIT_STOPPING) {
+        av_api_error(resp, 503, "shutting_down", "", "the service is shutting down");
+        resp->retry_after_s = AV_RETRY_STOPPING_S;
+        return 0;
+    }
+    if (s->cfg.max_db_mb > 0 && av_cache_size(db, &bytes) == 0 &&
+        (double)bytes > s->cfg.max_db_mb * 1048576.0) {
+        prune(s, db); /* the retention may free enough */
+        if (av_cache_size(db, &bytes) == 0 && (double)bytes > s->cfg.max_db_mb * 1048576.0) {
+            av_api_error(resp, 507, "storage_full", "",
+                         "the store holds %.1f MB, over its limit of %g MB (--max-db-mb)",
+                         (double)bytes / 1048576.0, s->cfg.max_db_mb);
+            resp->retry_after_s = AV_RETRY_STORAGE_S;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* The per-client submission rate; answers 429 with Retry-After when it is exceeded. */
+static int within_rate(av_server *s, const av_request *req, av_response *resp) {
+    double wait =
+        s->rate ? av_ratelimit_take(s->rate, req->client ? req->client : "", av_mono_s()) : 0.0;
+    if (wait <= 0) return 1;
+    av_api_error(resp, 429, "rate_limited", "",
+                 "more than %g submissions a minute from this client (--rate-per-min); retry in "
+                 "%.0f s",
+                 s->cfg.rate_per_min, ceil(wait));
+    resp->retry_after_s = (int)ceil(wait);
+    return 0;
+}
+
 static void submit_design(av_server *s, const av_request *req, av_response *resp) {
     av_errors e;
-    char *canon = NULL, *cached = NULL;
+    char *canon = NULL, *design = NULL, *message = NULL;
     char key[65];
     int64_t id = 0;
     double cost = 0;
     av_errors_init(&e);
-    cJSON *root = read_design(req, resp, &cost);
-    if (!root) goto cleanup;
-    if (!(cost <= s->cfg.budget_s)) {
-        av_api_error(resp, 422, "too_expensive", "",
-                     "estimated cost %.3g s exceeds the budget of %.3g s (--budget-s)", cost,
-                     s->cfg.budget_s);
-        goto cleanup;
-    }
+    cJSON *root = within_rate(s, req, resp) ? read_design(req, resp, &cost) : NULL;
+    if (!root || over_budget(s, cost, resp)) goto cleanup;
     if (!(canon = av_design_canonical(root, &e))) {
         invalid(resp, "invalid_design", &e);
         goto cleanup;
@@ -135,31 +211,37 @@ static void submit_design(av_server *s, const av_request *req, av_response *resp
     av_cache *db = db_or_fail(s, resp);
     if (!db) goto cleanup;
     const cJSON *name = cJSON_GetObjectItemCaseSensitive(root, "name");
-    const char *nm = cJSON_IsString(name) ? name->valuestring : "";
-    int found = av_cache_result_get(db, key, &cached);
+    av_job_new job = {key, cJSON_IsString(name) ? name->valuestring : "", NULL, AV_JOB_QUEUED, 0,
+                      NULL};
+    int found = av_cache_result_state(db, key, &job.state, &message);
     if (found < 0) {
         av_api_error(resp, 500, "internal", "", "the cache cannot be read");
         goto cleanup;
     }
-    av_job_state st = found ? AV_JOB_DONE : AV_JOB_QUEUED;
-    if (av_cache_job_insert(db, key, nm, req->body, st, found, &id) != 0) {
+    job.cached = found;
+    job.message = message;
+    /* The design is kept once per key, as parsed: white space and padding are not stored. */
+    if (!found && (!room_for_solve(s, db, resp) || !(design = cJSON_PrintUnformatted(root)))) {
+        if (!resp->status) av_api_error(resp, 500, "internal", "", "out of memory");
+        goto cleanup;
+    }
+    job.design = design;
+    if (av_cache_job_insert(db, &job, &id) != 0) {
         av_api_error(resp, 500, "internal", "", "the job cannot be stored");
         goto cleanup;
     }
+    if (atomic_fetch_add(&s->submissions, 1) % AV_PRUNE_EVERY == AV_PRUNE_EVERY - 1) prune(s, db);
     if (!found) {
         int rc = av_jobs_submit(s->jobs, id);
-        if (rc != AV_SUBMIT_OK) {
+        if (rc != AV_SUBMIT_OK) { /* the queue filled since room_for_solve() */
             av_cache_job_delete(db, id);
-            av_jobs_stats st2;
-            av_jobs_stats_get(s->jobs, &st2);
-            if (rc == AV_SUBMIT_FULL)
-                av_api_error(resp, 429, "queue_full", "",
-                             "%d jobs are waiting (the limit); retry when one has started",
-                             st2.queue_depth);
-            else if (rc == AV_SUBMIT_STOPPING)
-                av_api_error(resp, 503, "shutting_down", "", "the service is shutting down");
-            else
-                av_api_error(resp, 500, "internal", "", "out of memory");
+            av_api_error(resp,
+                         rc == AV_SUBMIT_FULL       ? 429
+                         : rc == AV_SUBMIT_STOPPING ? 503
+                                                    : 500,
+                         rc == AV_SUBMIT_NOMEM ? "internal" : "queue_full", "",
+                         "the job could not be queued; retry later");
+            resp->retry_after_s = AV_RETRY_QUEUE_S;
             goto cleanup;
         }
         atomic_fetch_add(&s->cache_misses, 1);
@@ -168,14 +250,15 @@ static void submit_design(av_server *s, const av_request *req, av_response *resp
     }
     cJSON *out = cJSON_CreateObject();
     cJSON_AddNumberToObject(out, "job", (double)id);
-    cJSON_AddStringToObject(out, "status", av_job_state_name(st));
+    cJSON_AddStringToObject(out, "status", av_job_state_name(job.state));
     cJSON_AddBoolToObject(out, "cached", found);
     cJSON_AddStringToObject(out, "key", key);
     snprintf(resp->location, sizeof resp->location, "/api/v1/jobs/%lld", (long long)id);
     reply_json(resp, found ? 200 : 202, out);
 cleanup:
     free(canon);
-    free(cached);
+    free(design);
+    free(message);
     cJSON_Delete(root);
     av_errors_free(&e);
 }
@@ -185,6 +268,7 @@ static void validate_design(av_server *s, const av_request *req, av_response *re
     cJSON *root = read_design(req, resp, &cost);
     if (!root) return;
     cJSON_Delete(root);
+    if (over_budget(s, cost, resp)) return;
     cJSON *out = cJSON_CreateObject();
     cJSON_AddBoolToObject(out, "valid", 1);
     cJSON_AddNumberToObject(out, "estimated_cost_s", cost);
@@ -300,6 +384,19 @@ static void list_jobs(av_server *s, const av_request *req, av_response *resp) {
     reply_json(resp, 200, out);
 }
 
+/* Results never change (their key names the design and the solver version). */
+#define AV_IMMUTABLE "private, max-age=31536000, immutable"
+
+/* Answer 304 when the request's validators match those already set in resp (etag,
+ * last_modified); returns 1 then. */
+static int not_modified(const av_request *req, av_response *resp) {
+    if (!av_http_fresh(req->if_none_match, req->if_modified_since, resp->etag, resp->last_modified))
+        return 0;
+    resp->status = 304;
+    resp->type = NULL;
+    return 1;
+}
+
 static void job_result(av_server *s, const av_request *req, av_response *resp) {
     av_cache *db;
     av_job_row row;
@@ -312,11 +409,19 @@ static void job_result(av_server *s, const av_request *req, av_response *resp) {
         return;
     }
     if (!load_job(s, req, resp, &db, &row)) return;
-    if (row.state != AV_JOB_DONE) {
-        av_api_error(resp, 409, "not_done", "", "job %lld is %s; the result exists once it is done",
-                     (long long)row.id, av_job_state_name(row.state));
+    if (!row.has_result) {
+        if (row.state == AV_JOB_FAILED || row.state == AV_JOB_CANCELLED)
+            av_api_error(resp, 409, "no_result", "", "job %lld ended %s without a result: %s",
+                         (long long)row.id, av_job_state_name(row.state), row.message);
+        else
+            av_api_error(resp, 409, "not_done", "",
+                         "job %lld is %s; the result exists once it is done", (long long)row.id,
+                         av_job_state_name(row.state));
         goto cleanup;
     }
+    snprintf(resp->etag, sizeof resp->etag, "\"%s%s\"", row.key, csv ? "-csv" : vtk ? "-vtk" : "");
+    resp->cache = AV_IMMUTABLE;
+    if (not_modified(req, resp)) goto cleanup;
     if (av_cache_result_get(db, row.key, &text) != 1) {
         av_api_error(resp, 500, "internal", "", "the result of job %lld is missing",
                      (long long)row.id);
@@ -338,6 +443,10 @@ static void job_result(av_server *s, const av_request *req, av_response *resp) {
              csv ? ".csv" : "-net.vtk");
     reply_text(resp, 200, csv ? "text/csv; charset=utf-8" : "text/plain; charset=utf-8", out);
 cleanup:
+    if (resp->status >= 400) {
+        resp->etag[0] = '\0';
+        resp->cache = NULL;
+    }
     cJSON_Delete(result);
     free(text);
     av_job_row_free(&row);
@@ -402,13 +511,16 @@ static void metrics(av_server *s, const av_request *req, av_response *resp) {
     m.queue_limit = st.queue_limit;
     m.workers = st.workers;
     m.busy = st.busy;
-    m.solves = st.solves;
-    m.solve_s = st.solve_s;
+    m.solve = st.solve;
     m.cache_hits = atomic_load(&s->cache_hits);
     m.cache_misses = atomic_load(&s->cache_misses);
-    for (int i = 0; i < 6; i++)
-        m.responses[i] = atomic_load(&s->responses[i]);
+    int64_t codes[AV_CODE_MAX - AV_CODE_MIN + 1];
+    for (int i = 0; i <= AV_CODE_MAX - AV_CODE_MIN; i++)
+        codes[i] = atomic_load(&s->responses[i]);
+    m.responses = codes;
     m.uptime_s = av_mono_s() - s->started_s;
+    m.start_time_s = s->started_wall_s;
+    m.version = AV_VERSION;
     char *text = av_metrics_format(&m);
     if (!text)
         av_api_error(resp, 500, "internal", "", "out of memory");
@@ -419,16 +531,26 @@ static void metrics(av_server *s, const av_request *req, av_response *resp) {
 static void web_file(av_server *s, const av_request *req, av_response *resp) {
     char rel[PATH_MAX];
     int fd = -1;
-    uint64_t size = 0;
+    av_web_file f;
     if (!s->web_root[0] || av_web_sanitize(req->path, rel, sizeof rel) != 0 ||
-        av_web_open(s->web_root, rel, &fd, &size) != 0) {
+        av_web_open(s->web_root, rel, &fd, &f) != 0) {
         av_api_error(resp, 404, "not_found", "", "not found");
         return;
     }
-    resp->status = 200;
+    /* The page's files are not versioned by name: the browser keeps them and asks each
+     * time whether they changed (304 when not). */
+    snprintf(resp->etag, sizeof resp->etag, "\"%llx-%llx-%llx\"", (unsigned long long)f.ino,
+             (unsigned long long)f.size, (unsigned long long)f.mtime_ns);
+    resp->last_modified = f.mtime_ns / 1000000000;
+    resp->cache = "no-cache";
     resp->type = av_web_mime(rel);
+    if (not_modified(req, resp)) {
+        close(fd);
+        return;
+    }
+    resp->status = 200;
     resp->fd = fd;
-    resp->fd_size = size;
+    resp->fd_size = f.size;
 }
 
 static void examples(av_server *s, const av_request *req, av_response *resp) {

@@ -4,6 +4,11 @@
  * Schema changes are migrations: migrations[i] takes user_version i to i + 1, all pending
  * ones run inside one BEGIN IMMEDIATE transaction so that two processes opening a fresh
  * file cannot both create the tables.
+ *
+ * Schema 2 keeps each design once, by key, in its own table (a job row names its key), so
+ * that resubmitting one design, however padded, adds a row of a few hundred bytes; the
+ * design text is the parsed body written without white space. Results carry the state they
+ * end a job in (done or failed) and that job's message.
  */
 #include "cache.h"
 
@@ -49,6 +54,18 @@ static const char *const migrations[AV_CACHE_SCHEMA] = {
     " updated_s REAL NOT NULL);"
     "CREATE INDEX jobs_state ON jobs(state, id);"
     "CREATE INDEX jobs_key ON jobs(key);",
+    /* 1 -> 2 */
+    "CREATE TABLE designs("
+    " key TEXT PRIMARY KEY,"
+    " design TEXT NOT NULL);"
+    "INSERT OR IGNORE INTO designs(key, design) SELECT key, design FROM jobs ORDER BY id;"
+    "ALTER TABLE jobs DROP COLUMN design;"
+    "ALTER TABLE results ADD COLUMN state TEXT NOT NULL DEFAULT 'done'"
+    "  CHECK (state IN ('done','failed'));"
+    "ALTER TABLE results ADD COLUMN message TEXT NOT NULL DEFAULT '';"
+    "ALTER TABLE results ADD COLUMN reuse INTEGER NOT NULL DEFAULT 1;"
+    "CREATE INDEX jobs_result ON jobs(result_key);"
+    "CREATE INDEX jobs_updated ON jobs(updated_s);",
 };
 
 enum {
@@ -56,7 +73,9 @@ enum {
     ST_COMMIT,
     ST_ROLLBACK,
     ST_RESULT_GET,
+    ST_RESULT_STATE,
     ST_RESULT_PUT,
+    ST_DESIGN_PUT,
     ST_JOB_INSERT,
     ST_JOB_DELETE,
     ST_JOB_GET,
@@ -67,6 +86,10 @@ enum {
     ST_REQUEUE,
     ST_QUEUED,
     ST_COUNTS,
+    ST_PRUNE_JOBS,
+    ST_PRUNE_DESIGNS,
+    ST_PRUNE_RESULTS,
+    ST_SIZE,
     ST_COUNT
 };
 
@@ -75,25 +98,43 @@ static const char *const statements[ST_COUNT] = {
     [ST_COMMIT] = "COMMIT",
     [ST_ROLLBACK] = "ROLLBACK",
     [ST_RESULT_GET] = "SELECT result FROM results WHERE key = ?1",
-    [ST_RESULT_PUT] = "INSERT INTO results(key, result, solve_s, created_s) VALUES (?1, ?2, ?3, ?4)"
+    [ST_RESULT_STATE] = "SELECT state, message FROM results WHERE key = ?1 AND reuse",
+    [ST_RESULT_PUT] = "INSERT INTO results(key, result, solve_s, created_s, state, message, reuse)"
+                      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"
                       " ON CONFLICT(key) DO UPDATE SET result = excluded.result,"
-                      " solve_s = excluded.solve_s, created_s = excluded.created_s",
-    [ST_JOB_INSERT] = "INSERT INTO jobs(key, name, design, state, progress, cached, result_key,"
+                      " solve_s = excluded.solve_s, created_s = excluded.created_s,"
+                      " state = excluded.state, message = excluded.message,"
+                      " reuse = excluded.reuse",
+    [ST_DESIGN_PUT] =
+        "INSERT INTO designs(key, design) VALUES (?1, ?2) ON CONFLICT(key) DO NOTHING",
+    [ST_JOB_INSERT] = "INSERT INTO jobs(key, name, state, progress, cached, result_key, message,"
                       " created_s, updated_s) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?8)",
     [ST_JOB_DELETE] = "DELETE FROM jobs WHERE id = ?1",
-    [ST_JOB_GET] = "SELECT id, state, progress, cached, key, name, message, created_s, updated_s"
-                   " FROM jobs WHERE id = ?1",
-    [ST_JOB_DESIGN] = "SELECT design FROM jobs WHERE id = ?1",
+    [ST_JOB_GET] = "SELECT id, state, progress, cached, key, name, message, created_s, updated_s,"
+                   " result_key IS NOT NULL FROM jobs WHERE id = ?1",
+    [ST_JOB_DESIGN] = "SELECT d.design FROM jobs j JOIN designs d ON d.key = j.key WHERE j.id = ?1",
     [ST_JOB_MOVE] = "UPDATE jobs SET state = ?3, progress = ?4, message = ?5, updated_s = ?6"
                     " WHERE id = ?1 AND state = ?2",
-    [ST_JOB_DONE] = "UPDATE jobs SET state = 'done', progress = 1, message = '',"
+    [ST_JOB_DONE] = "UPDATE jobs SET state = ?4, progress = 1, message = ?5,"
                     " result_key = ?2, updated_s = ?3 WHERE id = ?1",
     [ST_JOBS_RECENT] = "SELECT id, state, progress, cached, key, name, message, created_s,"
-                       " updated_s FROM jobs ORDER BY id DESC LIMIT ?1",
+                       " updated_s, result_key IS NOT NULL FROM jobs ORDER BY id DESC LIMIT ?1",
     [ST_REQUEUE] = "UPDATE jobs SET state = 'queued', progress = 0, updated_s = ?1"
                    " WHERE state = 'running'",
     [ST_QUEUED] = "SELECT id FROM jobs WHERE state = 'queued' ORDER BY id",
     [ST_COUNTS] = "SELECT state, count(*) FROM jobs GROUP BY state",
+    /* Finished jobs beyond the newest ?1 jobs, or last changed before ?2. */
+    [ST_PRUNE_JOBS] = "DELETE FROM jobs WHERE state IN ('done','failed','cancelled') AND"
+                      " (id <= (SELECT id FROM jobs ORDER BY id DESC LIMIT 1 OFFSET ?1)"
+                      " OR updated_s < ?2)",
+    /* A design is kept while a job names it. */
+    [ST_PRUNE_DESIGNS] = "DELETE FROM designs WHERE key NOT IN (SELECT key FROM jobs)",
+    /* A result is kept while a job points to it, and as the cache until it is ?1 old. */
+    [ST_PRUNE_RESULTS] = "DELETE FROM results WHERE created_s < ?1 AND key NOT IN"
+                         " (SELECT result_key FROM jobs WHERE result_key IS NOT NULL)",
+    [ST_SIZE] = "SELECT (SELECT page_count FROM pragma_page_count())"
+                " - (SELECT freelist_count FROM pragma_freelist_count),"
+                " (SELECT page_size FROM pragma_page_size())",
 };
 
 struct av_cache {
@@ -301,20 +342,47 @@ static int write_one(av_cache *c, sqlite3_stmt *s, const char *what) {
     return finish(c, rc == SQLITE_DONE) == 0 ? changed : -1;
 }
 
-int av_cache_job_insert(av_cache *c, const char *key, const char *name, const char *design,
-                        av_job_state state, int cached, int64_t *id) {
-    if (begin(c) != 0) return -1;
-    sqlite3_stmt *s = stmt(c, ST_JOB_INSERT);
+int av_cache_result_state(av_cache *c, const char *key, av_job_state *state, char **message) {
+    sqlite3_stmt *s = stmt(c, ST_RESULT_STATE);
     sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 2, name ? name : "", -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 3, design, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 4, av_job_state_name(state), -1, SQLITE_STATIC);
-    sqlite3_bind_double(s, 5, state == AV_JOB_DONE ? 1.0 : 0.0);
-    sqlite3_bind_int(s, 6, cached != 0);
-    if (state == AV_JOB_DONE)
-        sqlite3_bind_text(s, 7, key, -1, SQLITE_STATIC);
+    int rc = sqlite3_step(s), found = 0;
+    *message = NULL;
+    if (rc == SQLITE_ROW) {
+        *state = state_from_name((const char *)sqlite3_column_text(s, 0));
+        *message = column_dup(s, 1);
+        found = *message ? 1 : -1;
+    } else if (rc != SQLITE_DONE) {
+        found = fail(c, "result state");
+    }
+    sqlite3_reset(s);
+    return found;
+}
+
+/* Step a bound statement inside the caller's transaction; 0, or -1 logged. */
+static int step_done(av_cache *c, sqlite3_stmt *s, const char *what) {
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    return rc == SQLITE_DONE ? 0 : fail(c, what);
+}
+
+int av_cache_job_insert(av_cache *c, const av_job_new *job, int64_t *id) {
+    int finished = job->state == AV_JOB_DONE || job->state == AV_JOB_FAILED;
+    if (begin(c) != 0) return -1;
+    sqlite3_stmt *s = stmt(c, ST_DESIGN_PUT);
+    sqlite3_bind_text(s, 1, job->key, -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 2, job->design ? job->design : "", -1, SQLITE_STATIC);
+    if (job->design && step_done(c, s, "design put") != 0) return finish(c, 0);
+    s = stmt(c, ST_JOB_INSERT);
+    sqlite3_bind_text(s, 1, job->key, -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 2, job->name ? job->name : "", -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 3, av_job_state_name(job->state), -1, SQLITE_STATIC);
+    sqlite3_bind_double(s, 4, finished ? 1.0 : 0.0);
+    sqlite3_bind_int(s, 5, job->cached != 0);
+    if (finished)
+        sqlite3_bind_text(s, 6, job->key, -1, SQLITE_STATIC);
     else
-        sqlite3_bind_null(s, 7);
+        sqlite3_bind_null(s, 6);
+    sqlite3_bind_text(s, 7, job->message ? job->message : "", -1, SQLITE_STATIC);
     sqlite3_bind_double(s, 8, now_s());
     if (write_one(c, s, "job insert") < 0) return -1;
     *id = sqlite3_last_insert_rowid(c->db);
@@ -347,6 +415,7 @@ static void read_row(sqlite3_stmt *s, av_job_row *r) {
     r->message = column_dup(s, 6);
     r->created_s = sqlite3_column_double(s, 7);
     r->updated_s = sqlite3_column_double(s, 8);
+    r->has_result = sqlite3_column_int(s, 9);
 }
 
 int av_cache_job_get(av_cache *c, int64_t id, av_job_row *row) {
@@ -384,33 +453,56 @@ int av_cache_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state t
     return changed < 0 ? -1 : changed > 0;
 }
 
-int av_cache_job_done(av_cache *c, int64_t id, const char *key, const char *result,
-                      double solve_s) {
-    int rc = -1;
+int av_cache_job_finish(av_cache *c, int64_t id, const av_result_new *r) {
+    int ok = 0;
     double t = now_s();
+    const char *st = av_job_state_name(r->state == AV_JOB_DONE ? AV_JOB_DONE : AV_JOB_FAILED);
+    const char *msg = r->message ? r->message : "";
     if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_RESULT_PUT);
-    sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 2, result, -1, SQLITE_STATIC);
-    sqlite3_bind_double(s, 3, solve_s);
+    sqlite3_bind_text(s, 1, r->key, -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 2, r->result, -1, SQLITE_STATIC);
+    sqlite3_bind_double(s, 3, r->solve_s);
     sqlite3_bind_double(s, 4, t);
-    if (sqlite3_step(s) != SQLITE_DONE) {
-        fail(c, "result put");
-        goto cleanup;
+    sqlite3_bind_text(s, 5, st, -1, SQLITE_STATIC);
+    sqlite3_bind_text(s, 6, msg, -1, SQLITE_STATIC);
+    sqlite3_bind_int(s, 7, r->reuse != 0);
+    if (step_done(c, s, "result put") == 0) {
+        s = stmt(c, ST_JOB_DONE);
+        sqlite3_bind_int64(s, 1, id);
+        sqlite3_bind_text(s, 2, r->key, -1, SQLITE_STATIC);
+        sqlite3_bind_double(s, 3, t);
+        sqlite3_bind_text(s, 4, st, -1, SQLITE_STATIC);
+        sqlite3_bind_text(s, 5, msg, -1, SQLITE_STATIC);
+        ok = step_done(c, s, "job done") == 0;
     }
-    sqlite3_reset(s);
-    s = stmt(c, ST_JOB_DONE);
-    sqlite3_bind_int64(s, 1, id);
-    sqlite3_bind_text(s, 2, key, -1, SQLITE_STATIC);
-    sqlite3_bind_double(s, 3, t);
-    if (sqlite3_step(s) != SQLITE_DONE) {
-        fail(c, "job done");
-        goto cleanup;
+    return finish(c, ok);
+}
+
+int av_cache_prune(av_cache *c, int keep_jobs, double max_age_s, int64_t *removed) {
+    double before = now_s() - max_age_s;
+    int ok = 0;
+    *removed = 0;
+    if (begin(c) != 0) return -1;
+    sqlite3_stmt *s = stmt(c, ST_PRUNE_JOBS);
+    sqlite3_bind_int(s, 1, keep_jobs);
+    sqlite3_bind_double(s, 2, before);
+    if (step_done(c, s, "prune jobs") == 0) {
+        *removed = sqlite3_changes(c->db);
+        s = stmt(c, ST_PRUNE_RESULTS);
+        sqlite3_bind_double(s, 1, before);
+        ok = step_done(c, stmt(c, ST_PRUNE_DESIGNS), "prune designs") == 0 &&
+             step_done(c, s, "prune results") == 0;
     }
-    rc = 0;
-cleanup:
+    return finish(c, ok);
+}
+
+int av_cache_size(av_cache *c, int64_t *bytes) {
+    sqlite3_stmt *s = stmt(c, ST_SIZE);
+    int rc = sqlite3_step(s);
+    if (rc == SQLITE_ROW) *bytes = sqlite3_column_int64(s, 0) * sqlite3_column_int64(s, 1);
     sqlite3_reset(s);
-    return finish(c, rc == 0);
+    return rc == SQLITE_ROW ? 0 : fail(c, "size");
 }
 
 int av_cache_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_job_row *row),

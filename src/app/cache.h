@@ -1,6 +1,9 @@
 /*
- * cache.h — the service's SQLite store: jobs and the results they produced, keyed by the
- * design key (SHA-256 of the canonical design + solver version, design.h av_design_key).
+ * cache.h — the service's store: jobs, the designs they run and the results they produced,
+ * keyed by the design key (SHA-256 of the canonical design + solver version, design.h
+ * av_design_key). Each design and each result is held once by key; job rows name the key.
+ * This header is the whole interface of the store: its implementation here is SQLite
+ * (cache.c); another (a server database) implements the same functions.
  *
  * One av_cache per thread (SQLite connections are opened NOMUTEX and never shared);
  * av_cache_thread() hands each thread its own, opened on first use and closed when the
@@ -27,7 +30,7 @@ typedef enum {
 const char *av_job_state_name(av_job_state s);
 
 /** The schema version this build writes (PRAGMA user_version). */
-#define AV_CACHE_SCHEMA 1
+#define AV_CACHE_SCHEMA 2
 
 typedef struct av_cache av_cache;
 
@@ -38,6 +41,7 @@ typedef struct av_job_row {
     double progress; /**< 0..1 */
     double eta_s;    /**< negative when unknown */
     int cached;      /**< answered from the cache without a solve */
+    int has_result;  /**< a stored result ends it (done, or failed with a result) */
     char key[65];
     char *name;                  /**< the design's "name" ("" when none) */
     char *message;               /**< why it failed, or "" */
@@ -66,14 +70,25 @@ void av_cache_thread_release(void);
 
 /** Result text of key into *json (caller frees). Returns 1 found, 0 absent, -1 error. */
 int av_cache_result_get(av_cache *c, const char *key, char **json);
-
 /**
- * Insert a job. state is AV_JOB_QUEUED for a job to solve, or AV_JOB_DONE with cached=1 for
- * a submission answered from the results table (which must hold key). design is the
- * submitted text (copied). *id receives the new job id.
+ * The state a stored result ends a job in (AV_JOB_DONE or AV_JOB_FAILED) and its message
+ * (caller frees), without reading the result: what a resubmission of key is answered with.
+ * A result stored with reuse = 0 counts as absent. Returns 1 found, 0 absent, -1 error.
  */
-int av_cache_job_insert(av_cache *c, const char *key, const char *name, const char *design,
-                        av_job_state state, int cached, int64_t *id);
+int av_cache_result_state(av_cache *c, const char *key, av_job_state *state, char **message);
+
+/** A job to insert; strings borrowed. */
+typedef struct av_job_new {
+    const char *key;
+    const char *name;    /**< the design's "name", NULL or "" when none */
+    const char *design;  /**< the design text to solve, stored once per key; NULL: none */
+    av_job_state state;  /**< AV_JOB_QUEUED, or AV_JOB_DONE / AV_JOB_FAILED when cached */
+    int cached;          /**< answered from the results table (which must hold key) */
+    const char *message; /**< the cached result's message, or NULL */
+} av_job_new;
+
+/** Insert a job (and its design, when its key has none yet). *id receives the job id. */
+int av_cache_job_insert(av_cache *c, const av_job_new *job, int64_t *id);
 /** Delete a job row (a submission the queue refused). */
 int av_cache_job_delete(av_cache *c, int64_t id);
 /** Read one job. Returns 1 found, 0 absent, -1 error. */
@@ -86,11 +101,29 @@ int av_cache_job_design(av_cache *c, int64_t id, char **design);
  */
 int av_cache_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state to, double progress,
                       const char *message);
+/** A result to store; strings borrowed. */
+typedef struct av_result_new {
+    const char *key;
+    const char *result;  /**< the result JSON text */
+    double solve_s;      /**< wall time of the solve */
+    av_job_state state;  /**< AV_JOB_DONE or AV_JOB_FAILED: the job's end */
+    const char *message; /**< the job's message ("" or NULL for none) */
+    int reuse;           /**< 0: served for this job, never as the cache (a capped run) */
+} av_result_new;
+
 /**
- * A solve finished: store result under key (replacing an older one) and mark the job
- * done, in one transaction. solve_s is the wall time of the solve.
+ * A solve finished: store r under its key (replacing an older one) and move job id to
+ * r->state with r->message, in one transaction.
  */
-int av_cache_job_done(av_cache *c, int64_t id, const char *key, const char *result, double solve_s);
+int av_cache_job_finish(av_cache *c, int64_t id, const av_result_new *r);
+/**
+ * Retention: delete finished jobs (done, failed, cancelled) beyond the newest keep_jobs jobs
+ * or unchanged for max_age_s, the designs no job names any more, and the results
+ * no job points to that are older than max_age_s. *removed receives the jobs deleted.
+ */
+int av_cache_prune(av_cache *c, int keep_jobs, double max_age_s, int64_t *removed);
+/** Bytes the store's live data takes (free pages left by deletions not counted). */
+int av_cache_size(av_cache *c, int64_t *bytes);
 /** The most recent jobs, newest first: calls fn for each of at most limit rows. */
 int av_cache_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_job_row *row),
                          void *ctx);

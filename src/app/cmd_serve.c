@@ -18,12 +18,17 @@
 
 #include "cache.h"
 #include "commands.h"
+#include "logline.h"
 #include "serve.h"
+
+/* Client addresses the rate limit tracks at once (the least recently seen gives way). */
+#define AV_RATE_CLIENTS 1024
 
 static void usage(void) {
     fputs("usage: avanet serve [--listen 127.0.0.1] [--port 8080] [--db avanet.db] [--web web]\n"
           "                    [--workers N] [--token-file F] [--budget-s S] [--queue N]\n"
-          "                    [--cases DIR] [--timeout-s S]\n",
+          "                    [--cases DIR] [--timeout-s S] [--keep-jobs N] [--keep-days D]\n"
+          "                    [--max-db-mb M] [--rate-per-min R]\n",
           stderr);
 }
 
@@ -33,6 +38,15 @@ static int parse_int(const char *s, int lo, int hi, int *out) {
     long v = strtol(s, &end, 10);
     if (errno || !*s || *end || v < lo || v > hi) return -1;
     *out = (int)v;
+    return 0;
+}
+
+/* A real number in [lo, hi]. */
+static int parse_real(const char *s, double lo, double hi, double *out) {
+    char *end = NULL;
+    double v = strtod(s, &end);
+    if (!*s || *end || !(v >= lo && v <= hi)) return -1;
+    *out = v;
     return 0;
 }
 
@@ -51,6 +65,10 @@ static int parse_args(int argc, char **argv, av_serve_config *c) {
         .conn_limit = 256,
         .per_ip_limit = 64,
         .timeout_s = 30,
+        .keep_jobs = 10000,
+        .keep_days = 30,
+        .max_db_mb = 1024,
+        .rate_per_min = 60,
     };
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -77,11 +95,17 @@ static int parse_args(int argc, char **argv, av_serve_config *c) {
             bad = parse_int(v, 1, 1000000, &c->queue_limit);
         else if (strcmp(a, "--timeout-s") == 0) /* 0 would be libmicrohttpd's "never" */
             bad = parse_int(v, 1, 86400, &c->timeout_s);
-        else if (strcmp(a, "--budget-s") == 0) {
-            char *end = NULL;
-            c->budget_s = strtod(v, &end);
-            bad = !*v || *end || !(c->budget_s > 0) || c->budget_s > 1e12;
-        } else {
+        else if (strcmp(a, "--keep-jobs") == 0)
+            bad = parse_int(v, 1, 100000000, &c->keep_jobs);
+        else if (strcmp(a, "--budget-s") == 0)
+            bad = parse_real(v, 0, 1e12, &c->budget_s) || c->budget_s == 0;
+        else if (strcmp(a, "--keep-days") == 0)
+            bad = parse_real(v, 0, 36500, &c->keep_days) || c->keep_days == 0;
+        else if (strcmp(a, "--max-db-mb") == 0) /* 0: no limit */
+            bad = parse_real(v, 0, 1e9, &c->max_db_mb);
+        else if (strcmp(a, "--rate-per-min") == 0)
+            bad = parse_real(v, 0, 1e9, &c->rate_per_min) || c->rate_per_min == 0;
+        else {
             fprintf(stderr, "avanet serve: unknown option %s\n", a);
             return -1;
         }
@@ -135,6 +159,11 @@ int av_cmd_serve(int argc, char **argv) {
     }
     s.examples = av_examples_load(s.cfg.cases_dir);
     s.started_s = av_mono_s();
+    s.started_wall_s = av_wall_s();
+    if (!(s.rate = av_ratelimit_new(s.cfg.rate_per_min, AV_RATE_CLIENTS))) {
+        fprintf(stderr, "avanet serve: out of memory\n");
+        goto cleanup;
+    }
 
     /* Before any thread exists, so that every thread inherits the mask. */
     signal(SIGPIPE, SIG_IGN);
@@ -148,6 +177,12 @@ int av_cmd_serve(int argc, char **argv) {
         fprintf(stderr, "avanet serve: %s\n", err);
         goto cleanup;
     }
+    av_cache *store = av_cache_thread(s.cfg.db_path);
+    int64_t pruned = 0;
+    if (store && av_cache_prune(store, s.cfg.keep_jobs, s.cfg.keep_days * 86400.0, &pruned) == 0 &&
+        pruned > 0)
+        fprintf(stderr, "avanet serve: retention: %lld finished job(s) removed\n",
+                (long long)pruned);
     if (av_server_start(&s, err, sizeof err) != 0) {
         fprintf(stderr, "avanet serve: %s\n", err);
         goto cleanup;
@@ -171,5 +206,6 @@ cleanup:
     av_cache_thread_release();
     free(s.token);
     free(s.examples);
+    av_ratelimit_free(s.rate);
     return rc;
 }

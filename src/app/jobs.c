@@ -12,6 +12,8 @@
 #include "avanet/design.h"
 #include "cache.h"
 #include "jobq.h"
+#include "logline.h"
+#include "metrics.h"
 
 typedef struct worker {
     av_jobs *pool;
@@ -33,8 +35,7 @@ struct av_jobs {
     int stopping;
     int n_workers;
     worker *workers;
-    int64_t solves;
-    double solve_s;
+    av_histogram solve_hist; /* solves finished (done or failed) since start */
 };
 
 static double mono_s(void) {
@@ -73,18 +74,73 @@ static double design_cost_s(const char *design) {
     return cost;
 }
 
-/* The status string inside a result ("ok", "unstable", "failed"), and its first message. */
-static const char *result_status(const cJSON *r, const char **message) {
+/* The status string inside a result ("ok", "unstable", "failed"). */
+static const char *result_status(const cJSON *r) {
     const cJSON *st = cJSON_GetObjectItemCaseSensitive(r, "status");
-    const cJSON *msgs = cJSON_GetObjectItemCaseSensitive(r, "messages");
-    const cJSON *m0 = cJSON_GetArrayItem(msgs, 0);
-    *message = cJSON_IsString(m0) ? m0->valuestring : "the solver failed";
     return cJSON_IsString(st) ? st->valuestring : "failed";
+}
+
+/* Every message of a result, or of the errors e when result is NULL, joined by "; " (the
+ * job's message). Returns a string the caller frees, or NULL when memory ran out. */
+static char *all_messages(const cJSON *result, const av_errors *e, const char *fallback) {
+    const cJSON *list = result ? cJSON_GetObjectItemCaseSensitive(result, "messages") : e->list;
+    size_t len = 1;
+    const cJSON *m;
+    cJSON_ArrayForEach(m, list) {
+        const cJSON *t = cJSON_IsString(m) ? m : cJSON_GetObjectItemCaseSensitive(m, "message");
+        if (cJSON_IsString(t)) len += strlen(t->valuestring) + 2;
+    }
+    char *out = malloc(len + strlen(fallback));
+    if (!out) return NULL;
+    out[0] = '\0';
+    cJSON_ArrayForEach(m, list) {
+        const cJSON *t = cJSON_IsString(m) ? m : cJSON_GetObjectItemCaseSensitive(m, "message");
+        if (!cJSON_IsString(t)) continue;
+        if (out[0]) strcat(out, "; ");
+        strcat(out, t->valuestring);
+    }
+    if (!out[0]) strcpy(out, fallback);
+    return out;
+}
+
+/* A failed run is a property of its design (and the solver version in its key), so its
+ * result is the cache's answer to the same design, except when the solver stopped at one of
+ * its caps on work: an iteration count or the dynamic integrator's step count. */
+static int stopped_by_cap(const char *message) {
+    return strstr(message, "equilibrium not reached in") || strstr(message, "more than its cap");
+}
+
+static void log_end(int64_t id, av_job_state st, double wall, const char *message) {
+    char esc[1024];
+    av_log_escape(message ? message : "", esc, sizeof esc, AV_LOG_TEXT);
+    if (st == AV_JOB_DONE)
+        av_log_line("job %lld done %.1f s", (long long)id, wall);
+    else
+        av_log_line("job %lld %s after %.1f s: %s", (long long)id, av_job_state_name(st), wall,
+                    esc);
+}
+
+/* Store the result of a finished run and end the job with it. */
+static void store_result(av_cache *db, int64_t id, const char *key, const cJSON *result,
+                         double wall, const av_errors *e) {
+    int failed = strcmp(result_status(result), "failed") == 0;
+    char *text = cJSON_PrintUnformatted(result);
+    char *msg = failed ? all_messages(result, e, "the solver failed") : NULL;
+    av_result_new r = {key, text, wall, failed ? AV_JOB_FAILED : AV_JOB_DONE, msg, 1};
+    if (msg) r.reuse = !stopped_by_cap(msg);
+    if (!text || (failed && !msg) || av_cache_job_finish(db, id, &r) != 0) {
+        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, "result not stored");
+        log_end(id, AV_JOB_FAILED, wall, "result not stored");
+    } else {
+        log_end(id, r.state, wall, msg);
+    }
+    free(msg);
+    free(text);
 }
 
 static void solve_one(worker *w, av_cache *db, int64_t id) {
     av_jobs *j = w->pool;
-    char *design = NULL, *text = NULL;
+    char *design = NULL;
     cJSON *result = NULL;
     av_job_row row = {0};
     av_errors e;
@@ -93,8 +149,10 @@ static void solve_one(worker *w, av_cache *db, int64_t id) {
     if (av_cache_job_move(db, id, AV_JOB_QUEUED, AV_JOB_RUNNING, 0.0, NULL) != 1) goto cleanup;
     if (av_cache_job_get(db, id, &row) != 1 || av_cache_job_design(db, id, &design) != 1) {
         av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, "job record unreadable");
+        log_end(id, AV_JOB_FAILED, 0.0, "job record unreadable");
         goto cleanup;
     }
+    av_log_line("job %lld started", (long long)id);
     /* Until the solver has its own estimate (two steps done) the job shows the predicted
      * cost less the time spent. */
     double cost = design_cost_s(design);
@@ -110,36 +168,28 @@ static void solve_one(worker *w, av_cache *db, int64_t id) {
     pthread_mutex_lock(&j->lock);
     int cancelled = w->cancel;
     if (rc != AV_ECANCEL) {
-        j->solves++;
-        j->solve_s += wall;
+        av_histogram_add(&j->solve_hist, wall);
     }
     pthread_mutex_unlock(&j->lock);
 
     if (rc == AV_ECANCEL) {
-        if (cancelled)
+        if (cancelled) {
             av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_CANCELLED, 0.0,
                               "cancelled on request");
-        else /* shutdown: run it again at the next start */
+            log_end(id, AV_JOB_CANCELLED, wall, "cancelled on request");
+        } else { /* shutdown: run it again at the next start */
             av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_QUEUED, 0.0, NULL);
-        goto cleanup;
+        }
+    } else if (rc != AV_OK || !result) {
+        char *m = all_messages(NULL, &e, "the solver failed");
+        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, m ? m : "out of memory");
+        log_end(id, AV_JOB_FAILED, wall, m ? m : "out of memory");
+        free(m);
+    } else {
+        store_result(db, id, row.key, result, wall, &e);
     }
-    if (rc != AV_OK || !result) {
-        const char *m = e.count ? av_errors_first_message(&e) : "the solver failed";
-        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, m);
-        goto cleanup;
-    }
-    const char *msg = NULL;
-    if (strcmp(result_status(result, &msg), "failed") == 0) {
-        /* An internal failure is not a property of the design: never cache it. */
-        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, msg);
-        goto cleanup;
-    }
-    text = cJSON_PrintUnformatted(result);
-    if (!text || av_cache_job_done(db, id, row.key, text, wall) != 0)
-        av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_FAILED, 0.0, "result not stored");
 cleanup:
     cJSON_Delete(result);
-    free(text);
     free(design);
     av_job_row_free(&row);
     av_errors_free(&e);
@@ -220,16 +270,26 @@ fail:
     return NULL;
 }
 
-int av_jobs_submit(av_jobs *j, int64_t id) {
-    int rc = AV_SUBMIT_OK;
+/* Whether a job may be queued now; j->lock held. */
+static int room_locked(const av_jobs *j) {
+    return j->stopping                      ? AV_SUBMIT_STOPPING
+           : j->queue.len >= j->queue_limit ? AV_SUBMIT_FULL
+                                            : AV_SUBMIT_OK;
+}
+
+int av_jobs_room(av_jobs *j) {
     pthread_mutex_lock(&j->lock);
-    if (j->stopping)
-        rc = AV_SUBMIT_STOPPING;
-    else if (j->queue.len >= j->queue_limit)
-        rc = AV_SUBMIT_FULL;
-    else if (av_jobq_push(&j->queue, id) != 0)
+    int rc = room_locked(j);
+    pthread_mutex_unlock(&j->lock);
+    return rc;
+}
+
+int av_jobs_submit(av_jobs *j, int64_t id) {
+    pthread_mutex_lock(&j->lock);
+    int rc = room_locked(j);
+    if (rc == AV_SUBMIT_OK && av_jobq_push(&j->queue, id) != 0)
         rc = AV_SUBMIT_NOMEM;
-    else
+    else if (rc == AV_SUBMIT_OK)
         pthread_cond_signal(&j->wake);
     pthread_mutex_unlock(&j->lock);
     return rc;
@@ -277,8 +337,7 @@ void av_jobs_stats_get(av_jobs *j, av_jobs_stats *s) {
     s->busy = 0;
     for (int i = 0; i < j->n_workers; i++)
         s->busy += j->workers[i].job != 0;
-    s->solves = j->solves;
-    s->solve_s = j->solve_s;
+    s->solve = j->solve_hist;
     pthread_mutex_unlock(&j->lock);
 }
 

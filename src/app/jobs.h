@@ -13,6 +13,8 @@
 
 #include <stdint.h>
 
+#include "metrics.h"
+
 typedef struct av_jobs av_jobs;
 
 /** Results of av_jobs_submit(). */
@@ -22,11 +24,10 @@ enum { AV_CANCEL_UNKNOWN = 0, AV_CANCEL_DEQUEUED = 1, AV_CANCEL_SIGNALLED = 2 };
 
 /** Counters for /metrics and /health. */
 typedef struct av_jobs_stats {
-    int queue_depth;   /**< jobs waiting for a worker */
-    int queue_limit;   /**< submissions beyond it are refused */
-    int workers, busy; /**< pool size, workers solving now */
-    int64_t solves;    /**< solves finished (done or failed) since start */
-    double solve_s;    /**< their total wall time, s */
+    int queue_depth;    /**< jobs waiting for a worker */
+    int queue_limit;    /**< submissions beyond it are refused */
+    int workers, busy;  /**< pool size, workers solving now */
+    av_histogram solve; /**< wall times of solves finished (done or failed) since start */
 } av_jobs_stats;
 
 /**
@@ -42,6 +43,12 @@ av_jobs *av_jobs_start(const char *db_path, int workers, int queue_limit, char *
  * when queue_limit jobs are waiting, AV_SUBMIT_STOPPING during shutdown, AV_SUBMIT_NOMEM.
  */
 int av_jobs_submit(av_jobs *j, int64_t id);
+
+/**
+ * Whether a submission would be queued now (AV_SUBMIT_OK, AV_SUBMIT_FULL or
+ * AV_SUBMIT_STOPPING), asked before the job is stored so that a refusal writes nothing.
+ */
+int av_jobs_room(av_jobs *j);
 
 /**
  * Cancel job id: a waiting job leaves the queue (AV_CANCEL_DEQUEUED; the caller records the

@@ -7,6 +7,18 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+const double av_solve_buckets[AV_SOLVE_BUCKETS] = {0.1, 0.25, 0.5, 1,   2.5,  5,
+                                                   10,  30,   60,  300, 1800, 3600};
+
+void av_histogram_add(av_histogram *h, double x) {
+    int i = 0;
+    while (i < AV_SOLVE_BUCKETS && x > av_solve_buckets[i])
+        i++;
+    h->bucket[i]++;
+    h->count++;
+    h->sum += x;
+}
+
 typedef struct buf {
     char *p;
     size_t len, cap;
@@ -60,18 +72,31 @@ char *av_metrics_format(const av_metrics *m) {
     put(&b, "avanet_workers %d\n", m->workers);
     head(&b, "avanet_workers_busy", "gauge", "Workers solving now.");
     put(&b, "avanet_workers_busy %d\n", m->busy);
-    head(&b, "avanet_solve_seconds", "summary", "Wall time of finished solves.");
-    put(&b, "avanet_solve_seconds_sum %.6f\n", m->solve_s);
-    put(&b, "avanet_solve_seconds_count %lld\n", (long long)m->solves);
+    head(&b, "avanet_solve_seconds", "histogram", "Wall time of finished solves.");
+    int64_t below = 0;
+    for (int i = 0; i < AV_SOLVE_BUCKETS; i++) {
+        below += m->solve.bucket[i];
+        put(&b, "avanet_solve_seconds_bucket{le=\"%g\"} %lld\n", av_solve_buckets[i],
+            (long long)below);
+    }
+    put(&b, "avanet_solve_seconds_bucket{le=\"+Inf\"} %lld\n", (long long)m->solve.count);
+    put(&b, "avanet_solve_seconds_sum %.6f\n", m->solve.sum);
+    put(&b, "avanet_solve_seconds_count %lld\n", (long long)m->solve.count);
     head(&b, "avanet_cache_hits_total", "counter", "Submissions answered from the cache.");
     put(&b, "avanet_cache_hits_total %lld\n", (long long)m->cache_hits);
     head(&b, "avanet_cache_misses_total", "counter", "Submissions queued for a solve.");
     put(&b, "avanet_cache_misses_total %lld\n", (long long)m->cache_misses);
-    head(&b, "avanet_http_responses_total", "counter", "HTTP responses by status class.");
-    for (int c = 1; c <= 5; c++)
-        put(&b, "avanet_http_responses_total{code=\"%dxx\"} %lld\n", c, (long long)m->responses[c]);
+    head(&b, "avanet_http_responses_total", "counter", "HTTP responses by status code.");
+    for (int c = AV_CODE_MIN; c <= AV_CODE_MAX && m->responses; c++)
+        if (m->responses[c - AV_CODE_MIN])
+            put(&b, "avanet_http_responses_total{code=\"%d\"} %lld\n", c,
+                (long long)m->responses[c - AV_CODE_MIN]);
     head(&b, "avanet_uptime_seconds", "gauge", "Seconds since the service started.");
     put(&b, "avanet_uptime_seconds %.3f\n", m->uptime_s);
+    head(&b, "process_start_time_seconds", "gauge", "Start time of the process, Unix seconds.");
+    put(&b, "process_start_time_seconds %.3f\n", m->start_time_s);
+    head(&b, "avanet_build_info", "gauge", "Always 1; the labels name the build.");
+    put(&b, "avanet_build_info{version=\"%s\"} 1\n", m->version ? m->version : "");
     if (b.failed) {
         free(b.p);
         return NULL;

@@ -12,10 +12,19 @@
 #include <stdint.h>
 
 #include "jobs.h"
+#include "metrics.h"
+#include "ratelimit.h"
 #include "route.h"
 
 /** Largest request body accepted, bytes (413 beyond). */
 #define AV_BODY_LIMIT (1024 * 1024)
+
+/* Retry-After of 429, 503 and 507, s: a full queue frees a place when a solve starts; shutdown
+ * lasts until the running solves reach their next step; a full store until the retention frees
+ * rows. */
+#define AV_RETRY_QUEUE_S 5
+#define AV_RETRY_STOPPING_S 10
+#define AV_RETRY_STORAGE_S 600
 
 typedef struct av_serve_config {
     const char *listen;     /**< address to bind, default 127.0.0.1 */
@@ -31,6 +40,10 @@ typedef struct av_serve_config {
     int conn_limit;         /**< simultaneous connections */
     int per_ip_limit;       /**< simultaneous connections per client address */
     int timeout_s;          /**< idle connection timeout */
+    int keep_jobs;          /**< retention: finished jobs kept beyond, newest first */
+    double keep_days;       /**< retention: finished jobs and unused results kept, days */
+    double max_db_mb;       /**< new solves refused (507) once the store holds this; 0: none */
+    double rate_per_min;    /**< submissions a minute per client address (429 beyond) */
 } av_serve_config;
 
 typedef struct av_server {
@@ -42,8 +55,11 @@ typedef struct av_server {
     void *daemon; /**< struct MHD_Daemon */
     atomic_int stopping;
     atomic_llong cache_hits, cache_misses;
-    atomic_llong responses[6];
-    double started_s; /**< CLOCK_MONOTONIC at start */
+    atomic_llong responses[AV_CODE_MAX - AV_CODE_MIN + 1]; /**< by status code */
+    atomic_llong submissions;                              /**< jobs stored, for pruning */
+    av_ratelimit *rate;
+    double started_s;      /**< CLOCK_MONOTONIC at start */
+    double started_wall_s; /**< Unix time at start */
 } av_server;
 
 /** A request as the handlers see it; all borrowed. */
@@ -53,6 +69,8 @@ typedef struct av_request {
     const char *body; /**< NUL-terminated, body_len bytes */
     size_t body_len;
     const char *format, *limit; /**< query arguments, NULL when absent */
+    const char *client;         /**< the client's address as text ("" when unknown) */
+    const char *if_none_match, *if_modified_since; /**< conditional headers, NULL when absent */
 } av_request;
 
 /** What a handler answers: a body it allocated, or an open file. */
@@ -67,6 +85,10 @@ typedef struct av_response {
     char location[64];     /**< Location header for 202 */
     char disposition[128]; /**< Content-Disposition for downloads */
     int auth_challenge;    /**< add WWW-Authenticate (401) */
+    int retry_after_s;     /**< > 0: Retry-After header (429, 503, 507) */
+    char etag[96];         /**< strong validator, quoted; "" when none */
+    int64_t last_modified; /**< > 0: Last-Modified (Unix seconds) */
+    const char *cache;     /**< Cache-Control; NULL: the default (no-store for the API) */
 } av_response;
 
 /** Monotonic clock, s. */

@@ -75,7 +75,7 @@ const char *av_web_mime(const char *name) {
     return "application/octet-stream";
 }
 
-int av_web_open(const char *root_real, const char *rel, int *fd, uint64_t *size) {
+int av_web_open(const char *root_real, const char *rel, int *fd, av_web_file *file) {
     char full[PATH_MAX], real[PATH_MAX];
     struct stat st;
     size_t root_len = strlen(root_real);
@@ -83,13 +83,17 @@ int av_web_open(const char *root_real, const char *rel, int *fd, uint64_t *size)
     if ((size_t)snprintf(full, sizeof full, "%s/%s", root_real, rel) >= sizeof full) return -1;
     if (!realpath(full, real)) return -1;
     if (strncmp(real, root_real, root_len) != 0 || real[root_len] != '/') return -1;
-    int f = open(real, O_RDONLY | O_CLOEXEC);
+    int f = open(real, O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
     if (f < 0) return -1;
-    if (fstat(f, &st) != 0 || !S_ISREG(st.st_mode)) {
+    int flags = fcntl(f, F_GETFL);
+    if (fstat(f, &st) != 0 || !S_ISREG(st.st_mode) || flags < 0 ||
+        fcntl(f, F_SETFL, flags & ~O_NONBLOCK) != 0) {
         close(f);
         return -1;
     }
     *fd = f;
-    *size = (uint64_t)st.st_size;
+    file->size = (uint64_t)st.st_size;
+    file->mtime_ns = (uint64_t)st.st_mtim.tv_sec * 1000000000u + (uint64_t)st.st_mtim.tv_nsec;
+    file->ino = (uint64_t)st.st_ino;
     return 0;
 }

@@ -53,8 +53,9 @@ static void store_reference(void) {
     av_cache *db = av_cache_thread(server.cfg.db_path);
     if (canon && out && db) {
         av_design_key(canon, key);
-        if (av_cache_job_insert(db, key, "reference", text, AV_JOB_QUEUED, 0, &id) == 0)
-            av_cache_job_done(db, id, key, out, 0.1);
+        av_job_new job = {key, "reference", text, AV_JOB_QUEUED, 0, NULL};
+        av_result_new done = {key, out, 0.1, AV_JOB_DONE, NULL, 1};
+        if (av_cache_job_insert(db, &job, &id) == 0) av_cache_job_finish(db, id, &done);
     }
     free(canon);
     free(out);
@@ -164,7 +165,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         }
         free(h);
     }
-    av_http_headers hh = {headers[0], headers[1], headers[2]};
+    av_http_headers hh = {headers[0], headers[1], headers[2], NULL, 0};
     av_response resp = {.fd = -1};
     av_route_hit hit;
     if (!av_http_precheck(&server, method, target, &hh, &hit, &resp)) {

@@ -14,7 +14,8 @@ from http_raw import send
 
 @pytest.fixture(scope="module")
 def daemon(tmp_path_factory):
-    # A budget no design meets: a valid submission is refused as too expensive, never queued.
+    # A budget no design meets: a valid design is refused as too expensive (by /validate as by
+    # submission), never queued; it is read and validated whole to get there.
     d = Daemon(tmp_path_factory.mktemp("bad"), "--workers", "1", "--budget-s", "1e-9",
                web=REPO / "web").start()
     yield d
@@ -101,7 +102,7 @@ def test_stalled_connections_do_not_block_others(daemon):
             assert r is not None and r.status == 200
         r = send(daemon.port, "POST", "/api/v1/validate", {"Content-Type": "application/json"},
                  json.dumps(BASES["column"]).encode())
-        assert r.status == 200 and r.json()["valid"] is True
+        assert r.status == 422 and r.json()["error"]["code"] == "too_expensive"
         assert time.monotonic() - t0 < 10  # a bound on waiting, not a measurement
     finally:
         for s in stalled:

@@ -80,7 +80,8 @@ def test_kill_9_at_random_moments_loses_nothing(tmp_path):
     try:
         assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
         assert con.execute("PRAGMA foreign_key_check").fetchall() == []
-        rows = con.execute("SELECT j.id, j.key, j.state, j.design, r.key, r.result FROM jobs j"
+        rows = con.execute("SELECT j.id, j.key, j.state, d.design, r.key, r.result FROM jobs j"
+                           " LEFT JOIN designs d ON d.key = j.key"
                            " LEFT JOIN results r ON r.key = j.result_key").fetchall()
     finally:
         con.close()

@@ -158,11 +158,15 @@ def test_422_invalid_design_names_the_field(serve):
 
 def test_422_cost_over_budget(serve):
     d = serve("--budget-s", "1e-9")
-    est = d.post("/api/v1/validate", FAST).json()["estimated_cost_s"]
-    assert est > 1e-9
-    err = assert_error(d.submit(FAST), 422, "too_expensive")
+    # /validate applies the submission's budget, and both answers carry the estimate
+    r = d.post("/api/v1/validate", FAST)
+    assert_error(r, 422, "too_expensive")
+    est = r.json()["estimated_cost_s"]
+    assert est > 1e-9 and r.json()["budget_s"] == 1e-9
+    s = d.submit(FAST)
+    err = assert_error(s, 422, "too_expensive")
     assert "budget" in err["message"] and "1e-09" in err["message"]
-    assert f"{est:.3g}" in err["message"]
+    assert f"{est:.3g}" in err["message"] and s.json()["estimated_cost_s"] == est
 
 
 def test_connections_beyond_the_per_address_limit_are_closed(serve):

@@ -2,6 +2,7 @@
 access log."""
 import json
 import os
+import re
 import socket
 
 from avanet_daemon import REPO, load_design
@@ -160,5 +161,8 @@ def test_health_metrics_and_access_log(serve):
     d.get("/api/v1/nothing")
     d.stop()
     log = d.log_text().splitlines()
-    assert any(l.startswith("GET /api/v1/health 200 ") and l.endswith(" ms") for l in log), log
-    assert any(l.startswith("GET /api/v1/nothing 404 ") for l in log), log
+    line = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z 127\.0\.0\.1 (\S+) (\S+) "
+                      r"(\d{3}) (\d+) B \d+\.\d ms$")
+    seen = [m.groups()[:3] for m in map(line.match, log) if m]
+    assert ("GET", "/api/v1/health", "200") in seen, log
+    assert ("GET", "/api/v1/nothing", "404") in seen, log

@@ -9,6 +9,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 #include <limits.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -92,13 +93,16 @@ static void test_open_stays_inside(void **state) {
     assert_int_equal(symlink("index.html", p), 0);
     snprintf(p, sizeof p, "%s/sub", root);
     assert_int_equal(mkdir(p, 0755), 0);
+    snprintf(p, sizeof p, "%s/fifo", root);
+    assert_int_equal(mkfifo(p, 0644), 0);
     assert_non_null(realpath(root, real_root));
 
     int fd = -1;
-    uint64_t size = 0;
+    av_web_file size = {0};
     assert_int_equal(av_web_open(real_root, "index.html", &fd, &size), 0);
     assert_true(fd >= 0);
-    assert_true(size == 13);
+    assert_true(size.size == 13 && size.mtime_ns > 0 && size.ino > 0);
+    assert_int_equal(fcntl(fd, F_GETFL) & O_NONBLOCK, 0); /* reads block as usual */
     close(fd);
     assert_int_equal(av_web_open(real_root, "in", &fd, &size), 0); /* symlink inside: fine */
     close(fd);
@@ -107,6 +111,8 @@ static void test_open_stays_inside(void **state) {
     assert_int_equal(av_web_open(real_root, "../secret.txt", &fd, &size), -1);
     assert_int_equal(av_web_open(real_root, "sub", &fd, &size), -1); /* not a file */
     assert_int_equal(av_web_open(real_root, "missing.js", &fd, &size), -1);
+    /* A FIFO without a writer: open() would wait for one, for ever, without O_NONBLOCK. */
+    assert_int_equal(av_web_open(real_root, "fifo", &fd, &size), -1);
 
     snprintf(p, sizeof p, "rm -rf '%s'", base);
     assert_int_equal(system(p), 0);
