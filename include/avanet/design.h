@@ -30,6 +30,7 @@ extern "C" {
 #define AV_MAX_SIZE_M 1000.0    /**< length_m, width_m, pole height, panel vertex x3 */
 #define AV_MAX_DURATION_S 3.2e7 /**< about one year */
 #define AV_MAX_NAME_LEN 200     /**< bytes of "name" */
+#define AV_MIN_TOLERANCE 1e-12  /**< simulation.tolerance, smallest (round-off below it) */
 
 /**
  * What an accuracy preset resolves to, chosen from the accuracy study (bench/accuracy.md,

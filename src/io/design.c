@@ -378,7 +378,10 @@ static void parse_simulation(const cJSON *root, av_scene *s, av_errors *e, parse
     static const av_jv_range cell = {0, 10, AV_JV_MIN_EXCL | AV_JV_NULLABLE, NAN, NAN};
     static const av_jv_range step = {0, AV_MAX_DURATION_S, AV_JV_MIN_EXCL | AV_JV_NULLABLE, NAN,
                                      NAN};
-    static const av_jv_range tol = {0, 0.1, AV_JV_MIN_EXCL | AV_JV_NULLABLE, NAN, NAN};
+    /* Below 1e-12 a relative residual is under the round-off of the forces it is made of
+     * (about 1e-16 times the number of terms summed): the iteration cannot reach it and
+     * runs to its cap (1e-300 ran 8 to 60 times longer and failed). */
+    static const av_jv_range tol = {AV_MIN_TOLERANCE, 0.1, AV_JV_NULLABLE, NAN, NAN};
     static const av_jv_range every = {0, AV_MAX_DURATION_S, AV_JV_MIN_EXCL | AV_JV_NULLABLE, NAN,
                                       NAN};
     static const av_jv_range scaling = {1, 1e8, AV_JV_NULLABLE, 1, 1};

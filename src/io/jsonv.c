@@ -237,44 +237,76 @@ static long utf8_invalid_at(const unsigned char *s, size_t len) {
     return -1;
 }
 
-/* Returns the byte offset where nesting first exceeds the limit, or -1. */
-static long nesting_exceeded_at(const char *s, size_t len, int limit) {
+/* Where a number token starting at s[i] breaks RFC 8259's grammar (section 6), which
+ * cJSON's strtod reading does not hold it to: a leading zero ("035"), a '.' without digits
+ * after it ("35."), an exponent without digits ("1e"). Returns the offset and sets *why,
+ * or -1; *end receives the offset after the token. */
+static long number_fault_at(const char *s, size_t len, size_t i, size_t *end, const char **why) {
+    size_t k = i + (s[i] == '-');
+    long at = -1;
+#define DIGIT(j) ((j) < len && s[j] >= '0' && s[j] <= '9')
+    if (k < len && s[k] == '0' && DIGIT(k + 1)) at = (long)k, *why = "a number with a leading zero";
+    while (DIGIT(k))
+        k++;
+    if (k < len && s[k] == '.') {
+        if (!DIGIT(k + 1) && at < 0) at = (long)k, *why = "a number without digits after its '.'";
+        for (k++; DIGIT(k);)
+            k++;
+    }
+    if (k < len && (s[k] == 'e' || s[k] == 'E')) {
+        size_t e = k++;
+        if (k < len && (s[k] == '+' || s[k] == '-')) k++;
+        if (!DIGIT(k) && at < 0) at = (long)e, *why = "a number without digits in its exponent";
+        while (DIGIT(k))
+            k++;
+    }
+#undef DIGIT
+    *end = k;
+    return at;
+}
+
+/* Faults of the text that cJSON would let through or misread, with the byte offset of the
+ * first, or -1: a byte order mark (RFC 8259 section 8.1: not to be added), nesting deeper
+ * than limit, a control character written raw inside a string (section 7 wants it
+ * escaped), an escaped NUL ("\u0000": cJSON's strings end at it, so "draft\u0000junk"
+ * would read as "draft"), and the number faults of number_fault_at(). */
+static long lexical_fault_at(const char *s, size_t len, int limit, char *why, size_t n) {
     int depth = 0, in_string = 0;
-    for (size_t i = 0; i < len; i++) {
-        char c = s[i];
+    const char *what = NULL;
+    long at = -1;
+    if (len >= 3 && memcmp(s, "\xEF\xBB\xBF", 3) == 0) {
+        snprintf(why, n, "a byte order mark at byte 0; JSON text must not begin with one");
+        return 0;
+    }
+    for (size_t i = 0; i < len && at < 0; i++) {
+        unsigned char c = (unsigned char)s[i];
         if (in_string) {
-            if (c == '\\')
+            if (c < 0x20) {
+                at = (long)i, what = "unescaped control character in a string";
+            } else if (c == '\\') {
+                if (i + 5 < len && memcmp(s + i + 1, "u0000", 5) == 0)
+                    at = (long)i, what = "an escaped NUL (\\u0000) in a string";
                 i++;
-            else if (c == '"')
+            } else if (c == '"') {
                 in_string = 0;
+            }
         } else if (c == '"') {
             in_string = 1;
         } else if (c == '{' || c == '[') {
-            if (++depth > limit) return (long)i;
+            if (++depth > limit) {
+                snprintf(why, n, "nesting deeper than %d levels at byte %zu", limit, i);
+                return (long)i;
+            }
         } else if (c == '}' || c == ']') {
             depth--;
+        } else if (c == '-' || (c >= '0' && c <= '9')) {
+            size_t end = i;
+            at = number_fault_at(s, len, i, &end, &what);
+            i = end - 1;
         }
     }
-    return -1;
-}
-
-/* Returns the byte offset of the first control character (below U+0020) written raw
- * inside a string, or -1. JSON wants them escaped; cJSON would take them as they are. */
-static long raw_control_at(const char *s, size_t len) {
-    int in_string = 0;
-    for (size_t i = 0; i < len; i++) {
-        unsigned char c = (unsigned char)s[i];
-        if (!in_string) {
-            in_string = c == '"';
-        } else if (c < 0x20) {
-            return (long)i;
-        } else if (c == '\\') {
-            i++;
-        } else if (c == '"') {
-            in_string = 0;
-        }
-    }
-    return -1;
+    if (at >= 0) snprintf(why, n, "%s at byte %ld", what, at);
+    return at;
 }
 
 cJSON *av_json_parse(const char *buf, size_t len, av_errors *e) {
@@ -283,14 +315,9 @@ cJSON *av_json_parse(const char *buf, size_t len, av_errors *e) {
         av_errors_add(e, "", "invalid UTF-8 at byte %ld", at);
         return NULL;
     }
-    at = nesting_exceeded_at(buf, len, AV_JSON_MAX_DEPTH);
-    if (at >= 0) {
-        av_errors_add(e, "", "nesting deeper than %d levels at byte %ld", AV_JSON_MAX_DEPTH, at);
-        return NULL;
-    }
-    at = raw_control_at(buf, len);
-    if (at >= 0) {
-        av_errors_add(e, "", "unescaped control character in a string at byte %ld", at);
+    char why[160];
+    if (lexical_fault_at(buf, len, AV_JSON_MAX_DEPTH, why, sizeof why) >= 0) {
+        av_errors_add(e, "", "%s", why);
         return NULL;
     }
     char *copy = malloc(len + 1);

@@ -1,6 +1,7 @@
 /*
  * test_json_hostile.c — regressions found by fuzzing and by the bad-input corpus: JSON
- * text that must be refused before cJSON reads it, with the byte offset of the fault.
+ * text that must be refused before cJSON reads it, with the byte offset of the fault:
+ * raw control characters, escaped NULs, numbers outside RFC 8259's grammar, a BOM.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -49,9 +50,42 @@ static void test_raw_control_characters_in_strings_are_refused(void **state) {
     refused("{\"name\": \"q\\\"\x02\"}", "at byte 13");
 }
 
+/* cJSON ends a string at an escaped NUL: "draft\u0000junk" read as "draft", and a key
+ * "name\u0000x" as the known key "name". */
+static void test_escaped_nul_is_refused(void **state) {
+    (void)state;
+    refused("{\"accuracy\": \"draft\\u0000junk\"}", "escaped NUL (\\u0000) in a string at byte 19");
+    refused("{\"name\\u0000x\": 1}", "at byte 6");
+    accepted("{\"name\": \"\\u0001 \\\\u0000\"}"); /* an escaped backslash, then text */
+}
+
+/* RFC 8259 section 6: no leading zeros, digits after '.' and in an exponent. cJSON reads
+ * numbers with strtod, which takes all three. */
+static void test_number_grammar(void **state) {
+    (void)state;
+    refused("{\"a\": 035}", "a number with a leading zero at byte 6");
+    refused("{\"a\": -012}", "leading zero at byte 7");
+    refused("{\"a\": 35.}", "a number without digits after its '.' at byte 8");
+    refused("[1, 2.e5]", "after its '.' at byte 5");
+    refused("{\"a\": 1e}", "a number without digits in its exponent at byte 7");
+    refused("[1E+]", "exponent at byte 2");
+    accepted("[0, -0, 0.5, 10, -1.25e-3, 1E+2, 35, 100.0]");
+    accepted("{\"s\": \"035 35.\"}"); /* inside a string it is text */
+}
+
+/* RFC 8259 section 8.1: a JSON text does not begin with a byte order mark; cJSON skips it. */
+static void test_byte_order_mark_is_refused(void **state) {
+    (void)state;
+    refused("\xEF\xBB\xBF{\"a\": 1}", "byte order mark at byte 0");
+    accepted("{\"a\": \"\xEF\xBB\xBF\"}");
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_raw_control_characters_in_strings_are_refused),
+        cmocka_unit_test(test_escaped_nul_is_refused),
+        cmocka_unit_test(test_number_grammar),
+        cmocka_unit_test(test_byte_order_mark_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
