@@ -14,6 +14,7 @@
 #include "jobq.h"
 #include "logline.h"
 #include "metrics.h"
+#include "progress.h"
 
 typedef struct worker {
     av_jobs *pool;
@@ -24,6 +25,7 @@ typedef struct worker {
     int cancel;
     double progress, eta_s; /* as the solver last said; eta_s < 0 while it has no estimate */
     double cost_s, start_s; /* the design's cost estimate (< 0: none) and when it started */
+    double shown;           /* the progress shown so far (progress.h): it never goes back */
 } worker;
 
 struct av_jobs {
@@ -153,8 +155,8 @@ static void solve_one(worker *w, av_cache *db, int64_t id) {
         goto cleanup;
     }
     av_log_line("job %lld started", (long long)id);
-    /* Until the solver has its own estimate (two steps done) the job shows the predicted
-     * cost less the time spent. */
+    /* Until the solver has its own estimate (two steps done) the job's progress and ETA
+     * come from the predicted cost (progress.h). */
     double cost = design_cost_s(design);
     pthread_mutex_lock(&j->lock);
     w->cost_s = cost;
@@ -219,6 +221,7 @@ static void *worker_main(void *arg) {
         w->progress = 0.0;
         w->eta_s = -1.0;
         w->cost_s = -1.0;
+        w->shown = 0.0;
         pthread_mutex_unlock(&j->lock);
 
         solve_one(w, db, id);
@@ -316,13 +319,10 @@ int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s) {
     pthread_mutex_lock(&j->lock);
     for (int i = 0; i < j->n_workers && !found; i++)
         if (j->workers[i].job == id) {
-            const worker *w = &j->workers[i];
-            *progress = w->progress;
-            *eta_s = w->eta_s;
-            if (w->eta_s < 0 && w->cost_s >= 0) {
-                double left = w->cost_s - (mono_s() - w->start_s);
-                *eta_s = left > 0 ? left : -1.0; /* past the estimate: unknown */
-            }
+            worker *w = &j->workers[i];
+            av_progress_in in = {mono_s() - w->start_s, w->cost_s, w->progress, w->eta_s};
+            *eta_s = av_progress_update(&in, &w->shown);
+            *progress = w->shown;
             found = 1;
         }
     pthread_mutex_unlock(&j->lock);

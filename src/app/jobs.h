@@ -58,9 +58,10 @@ int av_jobs_room(av_jobs *j);
 int av_jobs_cancel(av_jobs *j, int64_t id);
 
 /**
- * Progress (0..1) and ETA (s, negative when unknown) of a running job: the solver's estimate
- * once it has one, before that the design's cost estimate (av_design_cost_s) less the time
- * spent. Returns 1 if running.
+ * Progress (0..1) and ETA (s, negative when unknown) of a running job, as a fraction of its
+ * wall time (progress.h): from the solver's estimate of the time left once it has one,
+ * before that from the design's cost estimate (av_design_cost_s); the ETA is the one the
+ * progress implies. Returns 1 if running.
  */
 int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s);
 

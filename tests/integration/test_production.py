@@ -244,3 +244,28 @@ def test_metrics_families(serve):
     assert re.search(r'^avanet_build_info\{version="[0-9.]+"\} 1$', text, re.M)
     assert re.search(r'^avanet_http_responses_total\{code="404"\} 1$', text, re.M)
     assert re.search(r'^avanet_http_responses_total\{code="202"\} 1$', text, re.M)
+
+
+def test_progress_follows_the_work(serve):
+    """cases/example.json spends most of its time in its first step (the instantaneous
+    response): the solver's fraction of the duration said 0 % for 5.8 s of a 7.1 s run.
+    At half the run's time the progress is now within 0.2..0.8, it never goes back, and
+    the ETA is known as soon as the progress is above 0."""
+    d = serve("--workers", "1")
+    example = json.loads((REPO / "cases" / "example.json").read_text())
+    job = d.submit(example).json()["job"]
+    seen = []  # (monotonic time, progress, eta_s) while running
+    while True:
+        j = d.job(job)
+        if j["status"] == "running":
+            seen.append((time.monotonic(), j["progress"], j["eta_s"]))
+        elif j["status"] != "queued":
+            end = time.monotonic()
+            break
+        time.sleep(0.05)
+    assert j["status"] == "done" and len(seen) > 10, (j, len(seen))
+    start = seen[0][0]
+    mid = min(seen, key=lambda s: abs(s[0] - (start + end) / 2))
+    assert 0.2 <= mid[1] <= 0.8, (mid[1], end - start)
+    assert all(b[1] >= a[1] for a, b in zip(seen, seen[1:])), seen
+    assert all(s[2] is not None for s in seen if s[1] > 0), seen

@@ -2,7 +2,9 @@
  * test_service_edges.c — the small pieces at the service's edges: the per-client token
  * bucket (a burst of per_min, then one every 60 / per_min s, clients apart, the table
  * bounded), the escaping of log fields (no control byte, space or backslash passes, so no
- * request can forge a line) and their timestamps, and gzip bodies that inflate back.
+ * request can forge a line) and their timestamps, gzip bodies that inflate back, and a
+ * job's progress as a fraction of its wall time (from the cost estimate, then from the
+ * solver's own estimate; never back, and the ETA it implies).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -16,6 +18,7 @@
 
 #include "../../src/app/compress.h"
 #include "../../src/app/logline.h"
+#include "../../src/app/progress.h"
 #include "../../src/app/ratelimit.h"
 
 static void test_token_bucket(void **state) {
@@ -84,8 +87,40 @@ static void test_gzip_round_trip(void **state) {
     free(text);
 }
 
+static void test_progress_from_wall_time(void **state) {
+    (void)state;
+    double shown = 0.0;
+    /* nothing known yet */
+    av_progress_in in = {0.0, -1.0, 0.0, -1.0};
+    assert_true(av_progress_update(&in, &shown) < 0 && shown == 0.0);
+    /* in the first step: the cost estimate (10 s) says how far 4 s are */
+    in = (av_progress_in){4.0, 10.0, 0.0, -1.0};
+    double eta = av_progress_update(&in, &shown);
+    assert_float_equal(shown, 0.4, 1e-12);
+    assert_float_equal(eta, 6.0, 1e-9);
+    /* past the estimate the run is late: at least a quarter of the time spent is left */
+    in.elapsed_s = 12.0;
+    av_progress_update(&in, &shown);
+    assert_float_equal(shown, 0.8, 1e-12);
+    /* the solver's estimate, once it has one, wins; a smaller figure never shows */
+    in = (av_progress_in){13.0, 10.0, 0.05, 39.0};
+    eta = av_progress_update(&in, &shown);
+    assert_float_equal(shown, 0.8, 1e-12);
+    assert_float_equal(eta, 13.0 * 0.2 / 0.8, 1e-9); /* the ETA the progress implies */
+    in = (av_progress_in){18.0, 10.0, 0.9, 2.0};
+    av_progress_update(&in, &shown);
+    assert_float_equal(shown, 0.9, 1e-12);
+    /* below 1 until the solver says it is done */
+    in = (av_progress_in){20.0, 10.0, 0.99, 0.0};
+    av_progress_update(&in, &shown);
+    assert_true(shown < 1.0);
+    in.solver_fraction = 1.0;
+    assert_true(av_progress_update(&in, &shown) == 0.0 && shown == 1.0);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_progress_from_wall_time),
         cmocka_unit_test(test_token_bucket),
         cmocka_unit_test(test_log_escape),
         cmocka_unit_test(test_gzip_round_trip),

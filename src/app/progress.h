@@ -1,0 +1,36 @@
+/*
+ * progress.h — the progress and ETA a running job shows (API.md "GET /api/v1/jobs/{id}":
+ * progress 0..1, eta_s), from what is known of it: the seconds spent, the design's cost
+ * estimate (av_design_cost_s) and what the solver's hook said (the fraction of the
+ * simulated duration done and, from the second step on, the seconds it expects are left).
+ *
+ * The solver's fraction counts simulated time, but the first step, which holds the
+ * instantaneous response, is often most of the work (cases/example.json: 5.5 s of 7.5 s,
+ * 1 % of the duration). So the progress is the fraction of the run's wall time done,
+ *     p = e / (e + R),
+ * with e the seconds spent and R the seconds left: the solver's estimate once it has one,
+ * before that the cost estimate less e, and never less than AV_LEFT_MIN * e while the
+ * solver has no estimate (past the cost estimate the run is late, not nearly done). p
+ * never goes back and stays below 1 until the solver says it is done; the ETA is the one
+ * the progress implies, e (1 - p) / p, so that the two always agree.
+ */
+#ifndef AVANET_PROGRESS_H
+#define AVANET_PROGRESS_H
+
+/** While the solver has no estimate, at least this fraction of the time spent is left. */
+#define AV_LEFT_MIN 0.25
+
+typedef struct av_progress_in {
+    double elapsed_s;       /**< wall time since the solve started */
+    double cost_s;          /**< the design's cost estimate, s; < 0 when none */
+    double solver_fraction; /**< the hook's fraction of the duration, 0..1 */
+    double solver_eta_s;    /**< the hook's seconds left; < 0 while it has none */
+} av_progress_in;
+
+/**
+ * Update *shown (the progress shown so far, 0 at the start; it only grows) from in, and
+ * return the ETA in seconds it implies (< 0 when unknown: nothing is known yet).
+ */
+double av_progress_update(const av_progress_in *in, double *shown);
+
+#endif
