@@ -21,6 +21,7 @@
 #include "avanet/design.h"
 #include "avanet/export.h"
 #include "commands.h"
+#include "progress.h"
 
 static int print_json(FILE *out, const cJSON *o) {
     char *text = cJSON_Print(o);
@@ -134,14 +135,24 @@ static int exports(const cJSON *result, const char *csv_dir, const char *vtk_dir
     return ok;
 }
 
-/* Progress on stderr: one line per whole percent, with the time left once the solver has
- * an estimate. */
+/* Progress on stderr: one line per whole percent of the run's wall time (progress.h), with
+ * the time left once there is an estimate. */
+typedef struct run_progress {
+    int last;      /* the percent printed last */
+    double t0;     /* when the run started */
+    double cost_s; /* the design's cost estimate */
+    double shown;
+} run_progress;
+
 static int progress(void *ctx, double fraction, double eta_s) {
-    int *last = ctx, pct = (int)(fraction * 100.0);
-    if (pct != *last) {
-        *last = pct;
-        if (eta_s >= 0)
-            fprintf(stderr, "avanet: %3d%% done, about %.0f s left\n", pct, eta_s);
+    run_progress *r = ctx;
+    av_progress_in in = {av_progress_now_s() - r->t0, r->cost_s, fraction, eta_s};
+    double eta = av_progress_update(&in, &r->shown);
+    int pct = (int)(r->shown * 100.0);
+    if (pct != r->last) {
+        r->last = pct;
+        if (eta >= 0)
+            fprintf(stderr, "avanet: %3d%% done, about %.0f s left\n", pct, eta);
         else
             fprintf(stderr, "avanet: %3d%% done\n", pct);
     }
@@ -183,8 +194,9 @@ int av_cmd_run(int argc, char **argv) {
     size_t len;
     char *text = read_design(design, &len);
     if (!text) return AV_EXIT_INTERNAL;
-    int last = -1, code;
-    av_hooks hooks = {progress, &last};
+    int code;
+    run_progress rp = {-1, av_progress_now_s(), quiet ? -1.0 : av_progress_cost_s(text), 0.0};
+    av_hooks hooks = {progress, &rp};
     av_errors e;
     av_errors_init(&e);
     cJSON *result = NULL;

@@ -40,12 +40,6 @@ struct av_jobs {
     av_histogram solve_hist; /* solves finished (done or failed) since start */
 };
 
-static double mono_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The solver's per-step hook: record progress, and ask it to stop when cancelled or when the
  * service shuts down. */
 static int on_progress(void *ctx, double fraction, double eta_s) {
@@ -57,23 +51,6 @@ static int on_progress(void *ctx, double fraction, double eta_s) {
     int stop = w->cancel || j->stopping;
     pthread_mutex_unlock(&j->lock);
     return stop;
-}
-
-/* The design's cost estimate (av_design_cost_s), s, or -1 when it cannot be read (the run
- * then reports why). */
-static double design_cost_s(const char *design) {
-    double cost = -1.0;
-    av_scene scene = {0};
-    av_errors e;
-    av_errors_init(&e);
-    cJSON *root = av_json_parse(design, strlen(design), &e);
-    if (root && av_design_from_json(root, &scene, &e) == AV_OK) {
-        cost = av_design_cost_s(&scene);
-        av_scene_release(&scene);
-    }
-    cJSON_Delete(root);
-    av_errors_free(&e);
-    return cost;
 }
 
 /* The status string inside a result ("ok", "unstable", "failed"). */
@@ -157,15 +134,15 @@ static void solve_one(worker *w, av_cache *db, int64_t id) {
     av_log_line("job %lld started", (long long)id);
     /* Until the solver has its own estimate (two steps done) the job's progress and ETA
      * come from the predicted cost (progress.h). */
-    double cost = design_cost_s(design);
+    double cost = av_progress_cost_s(design);
     pthread_mutex_lock(&j->lock);
     w->cost_s = cost;
-    w->start_s = mono_s();
+    w->start_s = av_progress_now_s();
     pthread_mutex_unlock(&j->lock);
     av_hooks hooks = {on_progress, w};
-    double t0 = mono_s();
+    double t0 = av_progress_now_s();
     int rc = av_run_json(design, strlen(design), &hooks, &result, &e);
-    double wall = mono_s() - t0;
+    double wall = av_progress_now_s() - t0;
 
     pthread_mutex_lock(&j->lock);
     int cancelled = w->cancel;
@@ -320,7 +297,8 @@ int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s) {
     for (int i = 0; i < j->n_workers && !found; i++)
         if (j->workers[i].job == id) {
             worker *w = &j->workers[i];
-            av_progress_in in = {mono_s() - w->start_s, w->cost_s, w->progress, w->eta_s};
+            av_progress_in in = {av_progress_now_s() - w->start_s, w->cost_s, w->progress,
+                                 w->eta_s};
             *eta_s = av_progress_update(&in, &w->shown);
             *progress = w->shown;
             found = 1;

@@ -4,6 +4,10 @@
 #include "progress.h"
 
 #include <math.h>
+#include <string.h>
+#include <time.h>
+
+#include "avanet/design.h"
 
 double av_progress_update(const av_progress_in *in, double *shown) {
     double e = fmax(in->elapsed_s, 0.0), left = -1.0;
@@ -20,4 +24,25 @@ double av_progress_update(const av_progress_in *in, double *shown) {
     if (*shown >= 1.0) return 0.0;
     if (*shown > 0.0) return e * (1.0 - *shown) / *shown;
     return left;
+}
+
+double av_progress_cost_s(const char *design) {
+    double cost = -1.0;
+    av_scene scene = {0};
+    av_errors e;
+    av_errors_init(&e);
+    cJSON *root = av_json_parse(design, strlen(design), &e);
+    if (root && av_design_from_json(root, &scene, &e) == AV_OK) {
+        cost = av_design_cost_s(&scene);
+        av_scene_release(&scene);
+    }
+    cJSON_Delete(root);
+    av_errors_free(&e);
+    return cost;
+}
+
+double av_progress_now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }

@@ -33,4 +33,11 @@ typedef struct av_progress_in {
  */
 double av_progress_update(const av_progress_in *in, double *shown);
 
+/** The cost estimate (av_design_cost_s) of a design's text, s; -1 when it cannot be read
+ * (the run then reports why). */
+double av_progress_cost_s(const char *design);
+
+/** Monotonic clock, s. */
+double av_progress_now_s(void);
+
 #endif

@@ -270,12 +270,12 @@ static void client_address(struct MHD_Connection *c, char *out, size_t n) {
  * arrived: the request's state starts here, so that the log has the query too. */
 static void *on_uri(void *cls, const char *uri, struct MHD_Connection *c) {
     (void)cls;
-    (void)c;
     request *r = calloc(1, sizeof *r);
     if (!r) return NULL;
     r->t0 = av_mono_s();
     r->wall0 = av_wall_s();
     r->target = strdup(uri ? uri : "");
+    client_address(c, r->client, sizeof r->client);
     return r;
 }
 
@@ -290,7 +290,6 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c, const cha
         r->started = 1;
         snprintf(r->method, sizeof r->method, "%s", method);
         r->path = strdup(origin_form(url));
-        client_address(c, r->client, sizeof r->client);
         if (!r->path) return MHD_NO;
         enum MHD_Result ret;
         if (early_answer(s, c, r, &ret)) return ret;
@@ -336,13 +335,15 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
     (void)toe;
     request *r = *con_cls;
     if (!r) return;
-    char when[32], method[sizeof r->method * 4], target[1024];
+    char when[32], method[sizeof r->method * 4], target[1024], status[16] = "-";
     av_log_time(r->wall0, when, sizeof when);
     av_log_escape(r->method[0] ? r->method : "-", method, sizeof method, AV_LOG_FIELD);
     av_log_escape(r->target && r->target[0] ? r->target : "-", target, sizeof target, AV_LOG_FIELD);
     /* One line per request, written by one call so lines from threads do not interleave. */
-    fprintf(stderr, "%s %s %s %s %u %llu B %.1f ms\n", when, r->client[0] ? r->client : "-", method,
-            target, r->status, (unsigned long long)r->sent, 1e3 * (av_mono_s() - r->t0));
+    /* "-": refused by libmicrohttpd itself before the handler ran (its status is not told) */
+    if (r->status) snprintf(status, sizeof status, "%u", r->status);
+    fprintf(stderr, "%s %s %s %s %s %llu B %.1f ms\n", when, r->client[0] ? r->client : "-", method,
+            target, status, (unsigned long long)r->sent, 1e3 * (av_mono_s() - r->t0));
     free(r->target);
     free(r->path);
     free(r->body);
