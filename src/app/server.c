@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "compress.h"
+#include "gzcache.h"
 #include "logline.h"
 #include "request.h"
 #include "serve.h"
@@ -85,17 +86,23 @@ static int maybe_gzip(struct MHD_Connection *c, av_response *resp) {
     if (resp->status != 200 || !av_gzip_worth(resp->type) || len <= AV_GZIP_MIN ||
         !av_accepts_gzip(ae))
         return 0;
-    char *plain = resp->fd >= 0 ? slurp_fd(resp->fd, resp->fd_size) : resp->body;
     char *z = NULL;
     size_t zlen = 0;
-    if (!plain || av_gzip(plain, (size_t)len, &z, &zlen) != 0) {
-        if (plain != resp->body) free(plain);
-        return 0;
+    int file = resp->fd >= 0; /* a static file: its ETag names this very content */
+    if (!file || !resp->etag[0] || !av_gzcache_get(resp->etag, &z, &zlen)) {
+        char *plain = file ? slurp_fd(resp->fd, resp->fd_size) : resp->body;
+        if (!plain || av_gzip(plain, (size_t)len, &z, &zlen) != 0) {
+            if (plain != resp->body) free(plain);
+            return 0;
+        }
+        if (file) {
+            free(plain);
+            if (resp->etag[0]) av_gzcache_put(resp->etag, z, zlen);
+        }
     }
-    if (resp->fd >= 0) {
+    if (file) {
         close(resp->fd);
         resp->fd = -1;
-        free(plain);
     } else {
         free(resp->body);
     }
@@ -399,4 +406,5 @@ void av_server_quiesce(av_server *s) {
 void av_server_stop(av_server *s) {
     if (s->daemon) MHD_stop_daemon(s->daemon);
     s->daemon = NULL;
+    av_gzcache_clear();
 }

@@ -190,9 +190,10 @@ def test_static_files_carry_validators(serve):
     assert d.get("/", headers={"If-None-Match": '"other"'}).status == 200
     js = [p for p in (REPO / "web").rglob("*.js") if p.stat().st_size > 1024][0]
     path = "/" + str(js.relative_to(REPO / "web"))
-    z = d.get(path, headers={"Accept-Encoding": "gzip"})
-    assert z.status == 200 and z.header("Content-Encoding") == "gzip"
-    assert gzip.decompress(z.body) == js.read_bytes()
+    for _ in range(2):  # compressed, then from the server's cache of gzip bodies
+        z = d.get(path, headers={"Accept-Encoding": "gzip"})
+        assert z.status == 200 and z.header("Content-Encoding") == "gzip"
+        assert gzip.decompress(z.body) == js.read_bytes()
 
 
 def test_a_failed_result_is_served_and_cached(serve):

@@ -4,7 +4,8 @@
  * bounded), the escaping of log fields (no control byte, space or backslash passes, so no
  * request can forge a line) and their timestamps, gzip bodies that inflate back, and a
  * job's progress as a fraction of its wall time (from the cost estimate, then from the
- * solver's own estimate; never back, and the ETA it implies).
+ * solver's own estimate; never back, and the ETA it implies), and the LRU of static
+ * files' gzip bodies (by ETag, bounded in entries and bytes).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -17,6 +18,7 @@
 #include <zlib.h>
 
 #include "../../src/app/compress.h"
+#include "../../src/app/gzcache.h"
 #include "../../src/app/logline.h"
 #include "../../src/app/progress.h"
 #include "../../src/app/ratelimit.h"
@@ -118,11 +120,48 @@ static void test_progress_from_wall_time(void **state) {
     assert_true(av_progress_update(&in, &shown) == 0.0 && shown == 1.0);
 }
 
+static void test_gzip_cache(void **state) {
+    (void)state;
+    char *out = NULL, tag[32];
+    size_t len = 0;
+    av_gzcache_clear();
+    assert_int_equal(av_gzcache_get("\"a\"", &out, &len), 0);
+    av_gzcache_put("\"a\"", "zzz", 3);
+    assert_int_equal(av_gzcache_get("\"a\"", &out, &len), 1);
+    assert_true(len == 3 && memcmp(out, "zzz", 3) == 0);
+    free(out);
+    av_gzcache_put("\"a\"", "yy", 2); /* replaced */
+    assert_int_equal(av_gzcache_get("\"a\"", &out, &len), 1);
+    assert_true(len == 2);
+    free(out);
+    /* more entries than the table holds: the one used longest ago goes; "a" was just used */
+    for (int i = 0; i < AV_GZCACHE_ENTRIES; i++) {
+        snprintf(tag, sizeof tag, "\"t%d\"", i);
+        av_gzcache_put(tag, "x", 1);
+        if (i == 0) assert_int_equal(av_gzcache_get("\"a\"", &out, &len), 1), free(out);
+    }
+    assert_int_equal(av_gzcache_get("\"a\"", &out, &len), 1);
+    free(out);
+    assert_int_equal(av_gzcache_get("\"t0\"", &out, &len), 0);
+    assert_int_equal(av_gzcache_get("\"t1\"", &out, &len), 1);
+    free(out);
+    /* bytes: a body as large as the bound pushes every other out */
+    char *big = calloc(AV_GZCACHE_BYTES, 1);
+    assert_non_null(big);
+    av_gzcache_put("\"big\"", big, AV_GZCACHE_BYTES);
+    assert_int_equal(av_gzcache_get("\"a\"", &out, &len), 0);
+    assert_int_equal(av_gzcache_get("\"big\"", &out, &len), 1);
+    assert_true(len == AV_GZCACHE_BYTES);
+    free(out);
+    free(big);
+    av_gzcache_clear();
+    assert_int_equal(av_gzcache_get("\"big\"", &out, &len), 0);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_progress_from_wall_time),
-        cmocka_unit_test(test_token_bucket),
-        cmocka_unit_test(test_log_escape),
+        cmocka_unit_test(test_gzip_cache),      cmocka_unit_test(test_progress_from_wall_time),
+        cmocka_unit_test(test_token_bucket),    cmocka_unit_test(test_log_escape),
         cmocka_unit_test(test_gzip_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
