@@ -494,6 +494,7 @@ static void health(av_server *s, const av_request *req, av_response *resp) {
     cJSON_AddNumberToObject(o, "workers", st.workers);
     cJSON_AddNumberToObject(o, "busy", st.busy);
     reply_json(resp, stopping ? 503 : 200, o);
+    if (stopping) resp->retry_after_s = AV_RETRY_STOPPING_S;
 }
 
 static void metrics(av_server *s, const av_request *req, av_response *resp) {
