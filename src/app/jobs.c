@@ -37,7 +37,8 @@ struct av_jobs {
     int stopping;
     int n_workers;
     worker *workers;
-    av_histogram solve_hist; /* solves finished (done or failed) since start */
+    av_histogram solve_hist;    /* solves finished (done or failed) since start */
+    av_calibration calibration; /* their wall times against their cost estimates */
 };
 
 /* The solver's per-step hook: record progress, and ask it to stop when cancelled or when the
@@ -148,6 +149,7 @@ static void solve_one(worker *w, av_cache *db, int64_t id) {
     int cancelled = w->cancel;
     if (rc != AV_ECANCEL) {
         av_histogram_add(&j->solve_hist, wall);
+        av_calibration_add(&j->calibration, cost, wall);
     }
     pthread_mutex_unlock(&j->lock);
 
@@ -297,7 +299,8 @@ int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s) {
     for (int i = 0; i < j->n_workers && !found; i++)
         if (j->workers[i].job == id) {
             worker *w = &j->workers[i];
-            av_progress_in in = {av_progress_now_s() - w->start_s, w->cost_s, w->progress,
+            av_progress_in in = {av_progress_now_s() - w->start_s,
+                                 av_calibration_apply(&j->calibration, w->cost_s), w->progress,
                                  w->eta_s};
             *eta_s = av_progress_update(&in, &w->shown);
             *progress = w->shown;

@@ -26,6 +26,17 @@ double av_progress_update(const av_progress_in *in, double *shown) {
     return left;
 }
 
+void av_calibration_add(av_calibration *c, double estimated_s, double actual_s) {
+    if (!(estimated_s >= AV_CALIBRATE_MIN_S) || !(actual_s > 0.0)) return;
+    c->actual_s = AV_CALIBRATE_KEEP * c->actual_s + actual_s;
+    c->estimated_s = AV_CALIBRATE_KEEP * c->estimated_s + estimated_s;
+}
+
+double av_calibration_apply(const av_calibration *c, double estimated_s) {
+    if (estimated_s < 0.0 || !(c->estimated_s > 0.0)) return estimated_s;
+    return estimated_s * c->actual_s / c->estimated_s;
+}
+
 double av_progress_cost_s(const char *design) {
     double cost = -1.0;
     av_scene scene = {0};

@@ -13,6 +13,12 @@
  * solver has no estimate (past the cost estimate the run is late, not nearly done). p
  * never goes back and stays below 1 until the solver says it is done; the ETA is the one
  * the progress implies, e (1 - p) / p, so that the two always agree.
+ *
+ * The cost estimate is made for a reference machine and errs on the expensive side; the
+ * service scales it by what its own solves took against their estimates (a calibration,
+ * av_calibration_*), so the first step of a run is measured against the time such runs
+ * take here. Until a solve of at least AV_CALIBRATE_MIN_S estimated seconds has finished
+ * the estimate is used as it is.
  */
 #ifndef AVANET_PROGRESS_H
 #define AVANET_PROGRESS_H
@@ -26,6 +32,22 @@ typedef struct av_progress_in {
     double solver_fraction; /**< the hook's fraction of the duration, 0..1 */
     double solver_eta_s;    /**< the hook's seconds left; < 0 while it has none */
 } av_progress_in;
+
+/** Solves estimated below this are too short to calibrate with (set-up and timer noise). */
+#define AV_CALIBRATE_MIN_S 0.5
+/** Each solve's weight in the calibration against the ones before (the last ~10 count). */
+#define AV_CALIBRATE_KEEP 0.9
+
+/** Wall time against estimated cost of recent solves, each sum decayed by AV_CALIBRATE_KEEP. */
+typedef struct av_calibration {
+    double actual_s, estimated_s;
+} av_calibration;
+
+/** Count a finished solve estimated at estimated_s that took actual_s. */
+void av_calibration_add(av_calibration *c, double estimated_s, double actual_s);
+
+/** The estimate estimated_s scaled to this machine (unchanged while c holds nothing). */
+double av_calibration_apply(const av_calibration *c, double estimated_s);
 
 /**
  * Update *shown (the progress shown so far, 0 at the start; it only grows) from in, and

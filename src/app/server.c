@@ -143,8 +143,13 @@ static enum MHD_Result send_response(av_server *s, struct MHD_Connection *c, req
     if (resp->etag[0]) {
         char tag[sizeof resp->etag + 8];
         size_t n = strlen(resp->etag);
-        /* the gzip variant is another representation: its own strong tag */
-        snprintf(tag, sizeof tag, "%.*s%s", (int)(n - 1), resp->etag, gz ? "-gzip\"" : "\"");
+        /* the gzip variant is another representation: its own strong tag; a 304 names the
+         * variant the client holds */
+        snprintf(tag, sizeof tag, "%.*s-gzip\"", (int)(n - 1), resp->etag);
+        const char *inm =
+            MHD_lookup_connection_value(c, MHD_HEADER_KIND, MHD_HTTP_HEADER_IF_NONE_MATCH);
+        if (!gz && !(resp->status == 304 && inm && strstr(inm, tag)))
+            snprintf(tag, sizeof tag, "%s", resp->etag);
         MHD_add_response_header(m, MHD_HTTP_HEADER_ETAG, tag);
     }
     if (resp->last_modified > 0) {

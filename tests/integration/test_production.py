@@ -168,8 +168,8 @@ def test_gzip_when_accepted(serve):
     assert gzip.decompress(z.body) == plain.body
     assert len(z.body) < len(plain.body) / 2
     assert z.header("ETag") != plain.header("ETag")  # another representation
-    assert d.get(url, headers={"Accept-Encoding": "gzip",
-                               "If-None-Match": z.header("ETag")}).status == 304
+    nm = d.get(url, headers={"Accept-Encoding": "gzip", "If-None-Match": z.header("ETag")})
+    assert nm.status == 304 and nm.header("ETag") == z.header("ETag")
     for fmt in ("csv", "vtk"):
         r = d.get(f"{url}?format={fmt}", headers={"Accept-Encoding": "gzip"})
         assert r.header("Content-Encoding") == "gzip", fmt
@@ -251,9 +251,12 @@ def test_progress_follows_the_work(serve):
     """cases/example.json spends most of its time in its first step (the instantaneous
     response): the solver's fraction of the duration said 0 % for 5.8 s of a 7.1 s run.
     At half the run's time the progress is now within 0.2..0.8, it never goes back, and
-    the ETA is known as soon as the progress is above 0."""
+    the ETA is known as soon as the progress is above 0. The service first learns how
+    long its solves take against their cost estimates (one run of the same design under
+    another name), as it does from every solve."""
     d = serve("--workers", "1")
     example = json.loads((REPO / "cases" / "example.json").read_text())
+    d.wait(d.submit(variant(example, name="calibration")).json()["job"])
     job = d.submit(example).json()["job"]
     seen = []  # (monotonic time, progress, eta_s) while running
     while True:

@@ -158,10 +158,28 @@ static void test_gzip_cache(void **state) {
     assert_int_equal(av_gzcache_get("\"big\"", &out, &len), 0);
 }
 
+/* The cost estimate scaled by what solves took against their estimates here. */
+static void test_cost_calibration(void **state) {
+    (void)state;
+    av_calibration c = {0, 0};
+    assert_true(av_calibration_apply(&c, 10.0) == 10.0); /* nothing known: as it is */
+    av_calibration_add(&c, 0.01, 5.0);                   /* too short to say anything */
+    assert_true(av_calibration_apply(&c, 10.0) == 10.0);
+    av_calibration_add(&c, 10.0, 4.0); /* this machine runs 2.5 times faster */
+    assert_float_equal(av_calibration_apply(&c, 20.0), 8.0, 1e-12);
+    assert_true(av_calibration_apply(&c, -1.0) == -1.0); /* no estimate stays none */
+    for (int i = 0; i < 60; i++)                         /* then slower: the recent count */
+        av_calibration_add(&c, 10.0, 10.0);
+    assert_float_equal(av_calibration_apply(&c, 20.0), 20.0, 0.05);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_gzip_cache),      cmocka_unit_test(test_progress_from_wall_time),
-        cmocka_unit_test(test_token_bucket),    cmocka_unit_test(test_log_escape),
+        cmocka_unit_test(test_cost_calibration),
+        cmocka_unit_test(test_gzip_cache),
+        cmocka_unit_test(test_progress_from_wall_time),
+        cmocka_unit_test(test_token_bucket),
+        cmocka_unit_test(test_log_escape),
         cmocka_unit_test(test_gzip_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
