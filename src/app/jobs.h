@@ -13,6 +13,8 @@
 
 #include <stdint.h>
 
+#include "metrics.h"
+
 typedef struct av_jobs av_jobs;
 
 /** Results of av_jobs_submit(). */
@@ -22,11 +24,10 @@ enum { AV_CANCEL_UNKNOWN = 0, AV_CANCEL_DEQUEUED = 1, AV_CANCEL_SIGNALLED = 2 };
 
 /** Counters for /metrics and /health. */
 typedef struct av_jobs_stats {
-    int queue_depth;   /**< jobs waiting for a worker */
-    int queue_limit;   /**< submissions beyond it are refused */
-    int workers, busy; /**< pool size, workers solving now */
-    int64_t solves;    /**< solves finished (done or failed) since start */
-    double solve_s;    /**< their total wall time, s */
+    int queue_depth;    /**< jobs waiting for a worker */
+    int queue_limit;    /**< submissions beyond it are refused */
+    int workers, busy;  /**< pool size, workers solving now */
+    av_histogram solve; /**< wall times of solves finished (done or failed) since start */
 } av_jobs_stats;
 
 /**
@@ -51,6 +52,12 @@ int av_jobs_submit(av_jobs *j, int64_t id);
 int av_jobs_submit_all(av_jobs *j, const int64_t *ids, int n);
 
 /**
+ * Whether a submission would be queued now (AV_SUBMIT_OK, AV_SUBMIT_FULL or
+ * AV_SUBMIT_STOPPING), asked before the job is stored so that a refusal writes nothing.
+ */
+int av_jobs_room(av_jobs *j);
+
+/**
  * Cancel job id: a waiting job leaves the queue (AV_CANCEL_DEQUEUED; the caller records the
  * new state), a running one is told to stop at its next step (AV_CANCEL_SIGNALLED; the
  * worker records "cancelled"). AV_CANCEL_UNKNOWN when the pool holds no such job.
@@ -58,9 +65,10 @@ int av_jobs_submit_all(av_jobs *j, const int64_t *ids, int n);
 int av_jobs_cancel(av_jobs *j, int64_t id);
 
 /**
- * Progress (0..1) and ETA (s, negative when unknown) of a running job: the solver's estimate
- * once it has one, before that the design's cost estimate (av_design_cost_s) less the time
- * spent. Returns 1 if running.
+ * Progress (0..1) and ETA (s, negative when unknown) of a running job, as a fraction of its
+ * wall time (progress.h): from the solver's estimate of the time left once it has one,
+ * before that from the design's cost estimate (av_design_cost_s); the ETA is the one the
+ * progress implies. Returns 1 if running.
  */
 int av_jobs_progress(av_jobs *j, int64_t id, double *progress, double *eta_s);
 

@@ -51,7 +51,9 @@ typedef struct planned {
     char key[65];
     int same_as; /* an earlier variant with the same design, or -1 */
     int cached;
-    int64_t job; /* 0 until inserted */
+    av_job_state state; /* a cached variant's: the state its stored result ends a job in */
+    char *message;      /* and that result's message, or NULL */
+    int64_t job;        /* 0 until inserted */
 } planned;
 
 typedef struct submission {
@@ -67,6 +69,7 @@ static void submission_free(submission *u) {
     for (int i = 0; u->v && i < u->sw.n_variants; i++) {
         free(u->v[i].design);
         free(u->v[i].values);
+        free(u->v[i].message);
     }
     free(u->v);
     free(u->queue);
@@ -102,7 +105,7 @@ static int plan(av_cache *db, submission *u, int i, av_response *resp) {
         for (int j = 0; j < i && p->same_as < 0; j++)
             if (strcmp(u->v[j].key, p->key) == 0) p->same_as = j;
         if (rc == AV_OK && p->same_as < 0) {
-            int has = av_cache_result_has(db, p->key);
+            int has = av_cache_result_state(db, p->key, &p->state, &p->message);
             if (has < 0) rc = AV_ENOMEM;
             p->cached = has == 1;
             if (!p->cached) u->cost_s += cost;
@@ -125,8 +128,13 @@ static int store(av_cache *db, submission *u, av_response *resp) {
             continue;
         }
         snprintf(name, sizeof name, "%s [%d]", u->sw.name[0] ? u->sw.name : "sweep", i);
-        av_job_state st = p->cached ? AV_JOB_DONE : AV_JOB_QUEUED;
-        rc = av_cache_job_insert(db, p->key, name, p->design, st, p->cached, &p->job);
+        av_job_new job = {p->key,
+                          name,
+                          p->cached ? NULL : p->design,
+                          p->cached ? p->state : AV_JOB_QUEUED,
+                          p->cached,
+                          p->message};
+        rc = av_cache_job_insert(db, &job, &p->job);
         if (rc == 0 && p->cached) u->n_cached++;
         if (rc == 0 && !p->cached) u->queue[u->n_queue++] = p->job;
     }
