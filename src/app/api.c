@@ -239,8 +239,10 @@ static void submit_design(av_server *s, const av_request *req, av_response *resp
                          rc == AV_SUBMIT_FULL       ? 429
                          : rc == AV_SUBMIT_STOPPING ? 503
                                                     : 500,
-                         rc == AV_SUBMIT_NOMEM ? "internal" : "queue_full", "",
-                         "the job could not be queued; retry later");
+                         rc == AV_SUBMIT_NOMEM      ? "internal"
+                         : rc == AV_SUBMIT_STOPPING ? "shutting_down"
+                                                    : "queue_full",
+                         "", "the job could not be queued; retry later");
             resp->retry_after_s = AV_RETRY_QUEUE_S;
             goto cleanup;
         }
