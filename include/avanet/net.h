@@ -38,7 +38,8 @@ typedef struct av_net {
 
 /**
  * Build the net of a scene: panels from the "row" layout (poles sorted by x2, at least
- * two; period_m as for av_net_row_panels(), 0 unless the sides are periodic) or the
+ * two, or one with period_m > 0; period_m as for av_net_row_panels(), 0 unless the sides
+ * are periodic) or the
  * explicit list, each cut into the regular subdivision whose edge length is
  * at most spec->mesh_m (interior nodes have six neighbours), nodes on shared edges merged
  * (with period_m > 0, a point and its images a period away too: see wrap), perimeter ropes
@@ -51,13 +52,13 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
 
 /**
  * The panels of the "row" layout into out (room for 2 n_poles panels; poles sorted by x2,
- * at least two): around each pole an upright triangle, apex at its head, base on the
- * ground from half a spacing before to half a spacing after it; between neighbouring pole
- * heads an inverted triangle, apex on the ground midway. With period_m > 0 (periodic
- * sides, an endless row) the last pole's neighbour is the first one's image at
- * x2 + period_m: the end poles use that spacing, and one more inverted triangle joins the
- * last head to that image, reaching beyond the period (the snow contact wraps it).
- * Without, the end poles use the spacing to their one neighbour. Returns the count.
+ * at least two, or one with period_m > 0): around each pole an upright triangle, apex at its head,
+ * base on the ground from half a spacing before to half a spacing after it; between neighbouring
+ * pole heads an inverted triangle, apex on the ground midway. With period_m > 0 (periodic sides, an
+ * endless row) the last pole's neighbour is the first one's image at x2 + period_m: the end poles
+ * use that spacing, and one more inverted triangle joins the last head to that image, reaching
+ * beyond the period (the snow contact wraps it). Without, the end poles use the spacing to their
+ * one neighbour. Returns the count.
  */
 int av_net_row_panels(const av_pole *poles, int n_poles, double period_m, av_panel *out);
 void av_net_release(av_net *net);

@@ -279,7 +279,8 @@ static void builder_free(builder *b) {
     free(b->first_inner);
 }
 
-static int check_spec(const av_net_spec *spec, int n_poles, char *msg, size_t msg_len) {
+static int check_spec(const av_net_spec *spec, int n_poles, double period_m, char *msg,
+                      size_t msg_len) {
     if (!(spec->mesh_m > 0.0) || !isfinite(spec->mesh_m)) {
         say(msg, msg_len, "net mesh_m must be a length > 0 m (got %g)", spec->mesh_m);
         return AV_EINPUT;
@@ -300,8 +301,10 @@ static int check_spec(const av_net_spec *spec, int n_poles, char *msg, size_t ms
         say(msg, msg_len, "net node_mass_kg must be >= 0 (0: from the steel)");
         return AV_EINPUT;
     }
-    if (spec->layout_row && n_poles < 2) {
-        say(msg, msg_len, "net layout \"row\" needs at least 2 poles (got %d)", n_poles);
+    int least = period_m > 0.0 ? 1 : 2; /* an endless row's unit cell may hold one pole */
+    if (spec->layout_row && n_poles < least) {
+        say(msg, msg_len, "net layout \"row\" needs at least %d pole%s%s (got %d)", least,
+            least > 1 ? "s" : "", least > 1 ? " unless the sides are periodic" : "", n_poles);
         return AV_EINPUT;
     }
     if (!spec->layout_row && (spec->n_panels < 1 || !spec->panels)) {
@@ -319,7 +322,7 @@ int av_net_build(const av_net_spec *spec, const av_pole *poles, int n_poles, dou
     memset(net, 0, sizeof *net);
     if (msg && msg_len) msg[0] = '\0';
 
-    rc = check_spec(spec, n_poles, msg, msg_len);
+    rc = check_spec(spec, n_poles, period_m, msg, msg_len);
     if (rc != AV_OK) return rc;
     if (!isfinite(length_m)) {
         say(msg, msg_len, "net: the snowpack length must be finite");

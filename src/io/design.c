@@ -433,10 +433,11 @@ static void parse_simulation(const cJSON *root, av_scene *s, av_errors *e, parse
 }
 
 /* The panels of the row layout (av_net_row_panels(), periodic when the sides are): a new
- * array, its count in *n; NULL when n_poles < 2 or memory ran out. */
+ * array, its count in *n; NULL when there are too few poles (2, or 1 on periodic sides) or
+ * memory ran out. */
 av_panel *av_design_row_panels(const av_scene *s, int *n) {
     *n = 0;
-    if (s->n_poles < 2) return NULL;
+    if (s->n_poles < (s->sides == AV_SIDES_PERIODIC ? 1 : 2)) return NULL;
     av_panel *p = calloc((size_t)(2 * s->n_poles), sizeof *p);
     if (!p) return NULL;
     *n = av_net_row_panels(s->poles, s->n_poles, s->sides == AV_SIDES_PERIODIC ? s->width_m : 0.0,
@@ -502,10 +503,13 @@ static void check_net(const av_scene *s, av_errors *e, const parse_state *ps) {
     int before = e->count;
     const double slack = 1e-9 * fmax(1.0, s->width_m);
     if (s->net.layout_row) {
-        if (s->n_poles < 2) {
+        int least = s->sides == AV_SIDES_PERIODIC ? 1 : 2;
+        if (s->n_poles < least) {
             av_errors_add(e, "/structure/net/layout",
-                          "\"row\" needs at least 2 poles in /structure/poles (there are %d)",
-                          s->n_poles);
+                          "\"row\" needs at least %d pole%s in /structure/poles (there are "
+                          "%d)%s",
+                          least, least > 1 ? "s" : "", s->n_poles,
+                          least > 1 ? "; periodic sides accept one" : "");
             return;
         }
         int n = 0;
