@@ -133,7 +133,9 @@ def run(binary, design, sim, timeout=None):
     """Run one design with the simulation keys of sim overriding it. Returns a record, or
     None when the run took longer than timeout seconds (it is then stopped)."""
     d = json.loads(json.dumps(design))
-    d.setdefault("simulation", {}).update(sim)
+    # the solver alone: no companion solve for an error estimate (on by default at standard)
+    d.setdefault("simulation", {}).setdefault("error_estimate", False)
+    d["simulation"].update(sim)
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
         json.dump(d, fh)
         path = fh.name
@@ -176,7 +178,8 @@ def run(binary, design, sim, timeout=None):
         "quadrature": n["quadrature"],
         "tolerance": float(n.get("tolerance") or sim.get("tolerance") or "nan"),
         "cell_m": n.get("cell_m", sim.get("cell_m")),
-        "expected_error": n.get("expected_error"),
+        # the single number: expected_error_worst since the second round of API.md
+        "expected_error": n.get("expected_error_worst", n.get("expected_error")),
         "effects": r.get("effects") or [],
     }
 

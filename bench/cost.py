@@ -51,6 +51,8 @@ def designs():
 def measure(binary, terms_bin):
     records = []
     for name, d in designs():
+        # the terms price one solve; the companion of an error estimate is priced as another
+        d["simulation"]["error_estimate"] = False
         with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
             json.dump(d, f)
             path = f.name

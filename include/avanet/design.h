@@ -42,11 +42,31 @@ extern "C" {
  * AV_MIN_ROWS_PER_LAYER rows per layer where condition (47) allows). A preset time step
  * longer than the duration is cut to the duration; an explicit one is an error.
  */
+/**
+ * The headline figures of a result (API.md, second round), in the order of the keys of
+ * numerics.expected_error and numerics.error_estimate: structure force, largest wire
+ * tension, largest anchor resultant (over the fixed points), largest pole force, largest
+ * net deflection.
+ */
+enum {
+    AV_FIG_STRUCTURE_FORCE,
+    AV_FIG_MAX_WIRE_TENSION,
+    AV_FIG_MAX_ANCHOR_FORCE,
+    AV_FIG_MAX_POLE_FORCE,
+    AV_FIG_MAX_DEFLECTION,
+    AV_HEADLINES
+};
+/** Their keys: "structure_force_n", ... (static storage). */
+extern const char *const av_headline_names[AV_HEADLINES];
+/** The headline figures of a solved result into f (0 where the scene has none). */
+void av_result_headlines(const av_result *r, double f[AV_HEADLINES]);
+
 typedef struct av_preset {
     double cell_m, time_step_s;
     int n_theta, n_mu;
     double tolerance;
-    double expected_error; /**< measured, relative (0.01 = 1 %) */
+    double expected_error; /**< measured, relative (0.01 = 1 %), worst over the figures */
+    double figure_error[AV_HEADLINES]; /**< measured per headline figure; NAN: unmeasured */
 } av_preset;
 
 /** The preset of an accuracy level (static storage). */
@@ -58,6 +78,60 @@ const av_preset *av_accuracy_preset(av_accuracy accuracy);
  * step possibly cut to the duration); -1 when any knob was overridden (not measured).
  */
 double av_scene_expected_error(const av_scene *scene);
+
+/**
+ * The per-figure measured errors of the scene's preset into err (NAN where the study did
+ * not measure the figure) when the scene runs it unchanged (as av_scene_expected_error());
+ * returns 1 then, else 0 (err untouched).
+ */
+int av_scene_expected_errors(const av_scene *scene, double err[AV_HEADLINES]);
+
+/**
+ * The error estimate of a run (src/io/estimate.c, API.md numerics.error_estimate): the
+ * relative error of each headline figure from a companion solve of the scene at twice the
+ * cell size and time step, by Richardson's rule at order `order`.
+ */
+typedef struct av_estimate {
+    int made;                      /**< 0: none was asked for (written as null) */
+    int ok;                        /**< the companion solved (status ok) */
+    double relative[AV_HEADLINES]; /**< NAN where not defined (a zero figure, or !ok) */
+    double order;                  /**< the convergence order used */
+    int observed;                  /**< 1: order observed; 0: assumed */
+    double companion_s;            /**< the companion's wall time, s */
+    double cell_m, time_step_s;    /**< the companion's knobs */
+} av_estimate;
+
+/**
+ * The companion scene of s: a shallow copy (it shares s's layers, poles and panels; never
+ * release it) with twice the cell size and time step (the step cut to the duration), one
+ * history sample and no estimate of its own.
+ */
+av_scene av_estimate_companion(const av_scene *s);
+
+/**
+ * Solve the companion of s (av_estimate_companion()) and estimate the run's errors from
+ * the run's result r into *est. hooks: as for av_solve(). Returns AV_OK (est->ok says
+ * whether the companion solved; when not, why holds the reason), AV_ECANCEL or
+ * AV_ENOMEM.
+ */
+int av_estimate_errors(const av_scene *s, const av_result *r, const av_hooks *hooks,
+                       av_estimate *est, char *why, size_t why_len);
+
+/**
+ * Progress of a run made of two solves, the run and then its companion: the outer hook sees
+ * one fraction 0..1 over both, the run's share of it `share` (from av_design_cost_s()), and
+ * an ETA that adds the companion's predicted time. av_share_hooks() gives the hooks for one
+ * phase (0: the run, 1: the companion) that forward to outer; outer may be NULL.
+ */
+typedef struct av_share {
+    const av_hooks *outer;
+    double share;   /**< the run's part of the whole, 0..1 */
+    int phase;      /**< 0: the run, 1: the companion */
+    double start_s; /**< monotonic clock when the phase began */
+    double ratio;   /**< companion's predicted time over the run's */
+    av_hooks hooks; /**< what the phase's solve is given */
+} av_share;
+const av_hooks *av_share_hooks(av_share *sh, const av_hooks *outer, double share, int phase);
 
 /**
  * Parse and validate a layer object (API.md "snowpack.layers[i]") at path into *layer.
@@ -102,6 +176,8 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  * tension-only wires and its contacts take several Newton iterations a step; whether
  * bonds fail is not known before solving, so a finite failure stress always counts. A
  * scene whose model cannot be built costs the set-up only (its run stops there).
+ * With simulation.error_estimate, av_design_cost_s() adds the cost of the companion solve
+ * (av_estimate_companion()), priced by the same terms.
  */
 enum {
     AV_COST_T_FLOOR,
@@ -134,7 +210,7 @@ enum {
 extern const double av_cost_coef_s[AV_COST_TERMS];
 /** The scene's count of each term (units as above) into t. */
 void av_design_cost_terms(const av_scene *scene, double t[AV_COST_TERMS]);
-/** The sum of av_cost_coef_s x terms, s. */
+/** The sum of av_cost_coef_s x terms, s, and the companion's with an error estimate. */
 double av_design_cost_s(const av_scene *scene);
 
 /**
@@ -142,6 +218,10 @@ double av_design_cost_s(const av_scene *scene);
  * canonical design (may be NULL). Returns a new object (cJSON_Delete) or NULL on ENOMEM.
  */
 cJSON *av_result_to_json(const av_scene *scene, const av_result *r, const char *design_sha256);
+
+/** As av_result_to_json(), with the run's error estimate (NULL or est->made 0: null). */
+cJSON *av_result_to_json_estimated(const av_scene *scene, const av_result *r,
+                                   const av_estimate *est, const char *design_sha256);
 
 /** SHA-256 of canonical design text + solver version, as 64 lowercase hex + NUL. */
 void av_design_key(const char *canonical, char out[65]);

@@ -77,6 +77,8 @@ typedef struct av_scene {
     double tolerance;  /**< equilibrium tolerance, relative to the largest cell weight */
     double output_every_s;
     double mass_scaling; /**< dynamic integrator: 1 = physical masses */
+    int error_estimate;  /**< 1: the run driver adds a companion solve (io/estimate.c);
+                              the solver itself ignores it */
 } av_scene;
 
 /** Free what av_scene owns (layers, poles, panels) and zero it. */

@@ -216,6 +216,7 @@ static cJSON *scene_tree(tree *t, const cJSON *root, const av_scene *s) {
     num(t, sim, "tolerance", s->tolerance);
     num(t, sim, "output_every_s", s->output_every_s);
     if (s->integrator == AV_INTEGRATOR_DYNAMIC) num(t, sim, "mass_scaling", s->mass_scaling);
+    checked(t, sim ? cJSON_AddBoolToObject(sim, "error_estimate", s->error_estimate) : NULL);
     return o;
 }
 

@@ -9,7 +9,8 @@
  * mesh_m, sag_m (>= 0), contact_size_m, wire and perimeter {young_pa, area_m2}.
  * Defaults: ground_class "III", sides "free", accuracy "standard", integrator
  * "quasi-static", stencil "compact", mass_scaling 1, breaking_load_n none (no
- * utilisation); cell_m, time_step_s, quadrature and tolerance from the preset.
+ * utilisation); cell_m, time_step_s, quadrature and tolerance from the preset;
+ * error_estimate true except at draft.
  *
  * Choices where the specs are silent:
  * - "structure": absent, null and {} all mean no structure.
@@ -50,11 +51,20 @@
  * step and their error is first order in it (cases/hard/slack_net_sag_1m: 0.7 % from 3600
  * to 1800 s). Quadrature keeps more directions for bond failure, which the reference scenes
  * do not exercise.
+ *
+ * Per figure (bench/accuracy.json, each preset's largest error over the reference scenes,
+ * two significant digits): structure force 1.2 % / 0.64 % / 0.26 %, largest pole force
+ * 1.0 % / 0.80 % / 0.035 %. The largest wire tension and the deflection are flat on those
+ * scenes (their nets carry little: under 1e-6 at every knob), and the anchor force is not
+ * in the study: the study cannot tell those errors, so they are unmeasured (NAN, written as
+ * null), not zero; on a loaded net they are larger (docs/accuracy.md). The worst, kept as
+ * expected_error, also counts the snow's largest displacement.
  */
+#define UNMEASURED NAN
 static const av_preset k_presets[3] = {
-    {0.10, 3600.0, 8, 6, 1e-3, 0.012},
-    {0.05, 1800.0, 12, 8, 1e-4, 0.008},
-    {0.0125, 900.0, 16, 12, 1e-5, 0.0026},
+    {0.10, 3600.0, 8, 6, 1e-3, 0.012, {0.012, UNMEASURED, UNMEASURED, 0.010, UNMEASURED}},
+    {0.05, 1800.0, 12, 8, 1e-4, 0.008, {0.0064, UNMEASURED, UNMEASURED, 0.0080, UNMEASURED}},
+    {0.0125, 900.0, 16, 12, 1e-5, 0.0026, {0.0026, UNMEASURED, UNMEASURED, 0.00035, UNMEASURED}},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {
@@ -70,6 +80,14 @@ double av_scene_expected_error(const av_scene *s) {
         s->tolerance == p->tolerance)
         return p->expected_error;
     return -1.0;
+}
+
+int av_scene_expected_errors(const av_scene *s, double err[AV_HEADLINES]) {
+    if (av_scene_expected_error(s) < 0) return 0;
+    const av_preset *p = av_accuracy_preset(s->accuracy);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        err[i] = p->figure_error[i];
+    return 1;
 }
 
 const char *const av_sides_names[] = {"free", "blocked", "periodic", NULL};
@@ -356,9 +374,10 @@ static void parse_quadrature(const cJSON *sim, av_scene *s, av_errors *e, int *g
 }
 
 static void parse_simulation(const cJSON *root, av_scene *s, av_errors *e, parse_state *ps) {
-    static const char *const keys[] = {"duration_s",     "accuracy",     "integrator", "stencil",
-                                       "cell_m",         "time_step_s",  "quadrature", "tolerance",
-                                       "output_every_s", "mass_scaling", NULL};
+    static const char *const keys[] = {"duration_s",   "accuracy",       "integrator",
+                                       "stencil",      "cell_m",         "time_step_s",
+                                       "quadrature",   "tolerance",      "output_every_s",
+                                       "mass_scaling", "error_estimate", NULL};
     const cJSON *o = section(e, root, "", "simulation", keys);
     if (!o) return;
     int before = e->count, k = 0;
@@ -396,6 +415,16 @@ static void parse_simulation(const cJSON *root, av_scene *s, av_errors *e, parse
         av_errors_add(e, "/simulation/mass_scaling",
                       "applies to the \"dynamic\" integrator only (integrator is \"%s\")",
                       av_integrator_names[s->integrator]);
+    /* a companion solve costs about an eighth of the run: on by default where the run is
+     * worth its error bar (standard, fine), off at draft */
+    s->error_estimate = s->accuracy != AV_ACCURACY_DRAFT;
+    const cJSON *est = cJSON_GetObjectItemCaseSensitive(o, "error_estimate");
+    if (cJSON_IsBool(est))
+        s->error_estimate = cJSON_IsTrue(est);
+    else if (est && !cJSON_IsNull(est))
+        av_errors_add(e, "/simulation/error_estimate",
+                      "must be true or false (null: the preset's default, true except at "
+                      "draft)");
     if (e->count != before) return;
 
     const av_preset *pre = av_accuracy_preset(s->accuracy);
@@ -714,5 +743,9 @@ double av_design_cost_s(const av_scene *s) {
     av_design_cost_terms(s, t);
     for (int i = 0; i < AV_COST_TERMS; i++)
         cost += av_cost_coef_s[i] * t[i];
+    if (s->error_estimate) {
+        av_scene companion = av_estimate_companion(s); /* has no estimate of its own */
+        cost += av_design_cost_s(&companion);
+    }
     return cost;
 }

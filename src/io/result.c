@@ -8,7 +8,13 @@
  * summary.max_utilisation when no wire has one.
  * numerics.mass_scaling is written for the dynamic integrator only.
  * numerics.accuracy is the preset the design named (or the default), even when some of
- * its knobs were overridden: expected_error says whether the preset ran unchanged.
+ * its knobs were overridden: expected_error says whether the preset ran unchanged. It is
+ * an object per headline figure (null inside where the study did not measure the figure),
+ * expected_error_worst the single number of the first API. numerics.error_estimate is
+ * null unless the run driver made one (io/estimate.c); a figure's relative error is null
+ * where the figure is zero or the companion did not solve.
+ * summary.max_anchor_force_n is the largest resultant over fixed_points[].force_n,
+ * summary.max_pole_force_n the largest of poles[].force_n (0 without any).
  */
 #include "avanet/design.h"
 
@@ -99,7 +105,71 @@ static cJSON *field(writer *w, const double *x, int n2, int n3, const char *wher
     return a;
 }
 
-static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_result *r) {
+const char *const av_headline_names[AV_HEADLINES] = {"structure_force_n", "max_wire_tension_n",
+                                                     "max_anchor_force_n", "max_pole_force_n",
+                                                     "max_deflection_m"};
+
+void av_result_headlines(const av_result *r, double f[AV_HEADLINES]) {
+    double anchor = 0.0, pole = 0.0;
+    for (int i = 0; i < r->n_fixed_points && r->fixed_points; i++) {
+        const double *v = r->fixed_points[i].force_n;
+        anchor = fmax(anchor, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    }
+    for (int i = 0; i < r->n_poles && r->poles; i++)
+        pole = fmax(pole, r->poles[i].force_n);
+    f[AV_FIG_STRUCTURE_FORCE] = r->summary.structure_force_n;
+    f[AV_FIG_MAX_WIRE_TENSION] = r->summary.max_wire_tension_n;
+    f[AV_FIG_MAX_ANCHOR_FORCE] = anchor;
+    f[AV_FIG_MAX_POLE_FORCE] = pole;
+    f[AV_FIG_MAX_DEFLECTION] = r->summary.max_deflection_m;
+}
+
+/* A number, or null where it is NAN on purpose (unmeasured, undefined). */
+static cJSON *number_or_null(writer *w, double x, const char *where) {
+    return isnan(x) ? checked(w, cJSON_CreateNull()) : number(w, x, where);
+}
+
+/* numerics.expected_error: the preset's measured error per figure, and the worst of them
+ * as expected_error_worst (the single number of the first API); both null when a knob
+ * was overridden. */
+static void add_expected(writer *w, cJSON *o, const av_scene *s) {
+    double err[AV_HEADLINES];
+    if (!av_scene_expected_errors(s, err)) {
+        put(w, o, "expected_error", checked(w, cJSON_CreateNull()));
+        put(w, o, "expected_error_worst", checked(w, cJSON_CreateNull()));
+        return;
+    }
+    cJSON *x = obj(w, o, "expected_error");
+    for (int i = 0; i < AV_HEADLINES; i++) {
+        char p[AV_PATH_MAX];
+        av_path_key(p, "/numerics/expected_error", av_headline_names[i]);
+        put(w, x, av_headline_names[i], number_or_null(w, err[i], p));
+    }
+    put_num(w, o, "expected_error_worst", av_scene_expected_error(s), "/numerics");
+}
+
+/* numerics.error_estimate: {figure: {"relative", "order", "observed"}, "companion_s"}. */
+static void add_estimate(writer *w, cJSON *o, const av_estimate *est) {
+    if (!est || !est->made) {
+        put(w, o, "error_estimate", checked(w, cJSON_CreateNull()));
+        return;
+    }
+    cJSON *x = obj(w, o, "error_estimate");
+    for (int i = 0; i < AV_HEADLINES; i++) {
+        char p[AV_PATH_MAX];
+        av_path_key(p, "/numerics/error_estimate", av_headline_names[i]);
+        cJSON *f = obj(w, x, av_headline_names[i]);
+        put(w, f, "relative", number_or_null(w, est->ok ? est->relative[i] : NAN, p));
+        put_num(w, f, "order", est->order, p);
+        put(w, f, "observed", checked(w, cJSON_CreateBool(est->observed)));
+    }
+    put_num(w, x, "companion_s", est->companion_s, "/numerics/error_estimate");
+    put_num(w, x, "companion_cell_m", est->cell_m, "/numerics/error_estimate");
+    put_num(w, x, "companion_time_step_s", est->time_step_s, "/numerics/error_estimate");
+}
+
+static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_result *r,
+                         const av_estimate *est) {
     cJSON *o = obj(w, root, "numerics");
     int cells[2] = {r->numerics.n2, r->numerics.n3},
         quad[2] = {r->numerics.n_theta, r->numerics.n_mu};
@@ -117,12 +187,9 @@ static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_res
         put(w, o, "accuracy", checked(w, cJSON_CreateString(av_accuracy_names[a])));
         put_num(w, o, "cell_m", s->cell_m, "/numerics");
         put_num(w, o, "tolerance", s->tolerance, "/numerics");
-        double expected = av_scene_expected_error(s);
-        if (expected >= 0)
-            put_num(w, o, "expected_error", expected, "/numerics");
-        else
-            put(w, o, "expected_error", checked(w, cJSON_CreateNull()));
+        add_expected(w, o, s);
     }
+    add_estimate(w, o, est);
     if (s && s->integrator == AV_INTEGRATOR_DYNAMIC)
         put_num(w, o, "mass_scaling", r->numerics.mass_scaling, "/numerics");
 }
@@ -142,6 +209,10 @@ static void add_summary(writer *w, cJSON *root, const av_scene *s, const av_resu
     else
         put_num(w, o, "max_utilisation", r->summary.max_utilisation, "/summary");
     put_num(w, o, "max_deflection_m", r->summary.max_deflection_m, "/summary");
+    double f[AV_HEADLINES];
+    av_result_headlines(r, f);
+    put_num(w, o, "max_anchor_force_n", f[AV_FIG_MAX_ANCHOR_FORCE], "/summary");
+    put_num(w, o, "max_pole_force_n", f[AV_FIG_MAX_POLE_FORCE], "/summary");
     put_num(w, o, "min_bond_fraction", r->summary.min_bond_fraction, "/summary");
     cJSON *c = obj(w, o, "classic");
     const av_classic *k = &r->summary.classic;
@@ -241,6 +312,11 @@ static void add_snow_history_balance(writer *w, cJSON *root, const av_result *r)
 }
 
 cJSON *av_result_to_json(const av_scene *s, const av_result *r, const char *design_sha256) {
+    return av_result_to_json_estimated(s, r, NULL, design_sha256);
+}
+
+cJSON *av_result_to_json_estimated(const av_scene *s, const av_result *r, const av_estimate *est,
+                                   const char *design_sha256) {
     static const char *const status_names[] = {"ok", "unstable", "failed"};
     writer w = {0};
     cJSON *root = cJSON_CreateObject();
@@ -264,7 +340,7 @@ cJSON *av_result_to_json(const av_scene *s, const av_result *r, const char *desi
         put_num(&w, e, "time_s", r->effects[i].time_s, p);
         push(&w, effects, e);
     }
-    add_numerics(&w, root, s, r);
+    add_numerics(&w, root, s, r, est);
     add_summary(&w, root, s, r);
     add_net(&w, root, s, r);
     add_fixed_and_poles(&w, root, r);

@@ -153,17 +153,32 @@ static void test_exact_keys(void **state) {
     assert_string_equal(cJSON_GetObjectItem(eff, "name")->valuestring, "net");
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
     KEYS(num, "cells", "faces", "quadrature", "time_step_s", "steps", "iterations", "max_residual",
-         "wall_s", "accuracy", "cell_m", "tolerance", "expected_error");
+         "wall_s", "accuracy", "cell_m", "tolerance", "expected_error", "expected_error_worst",
+         "error_estimate");
     assert_string_equal(str_at(num, "accuracy"), "draft"); /* as the design names it */
-    /* the scene runs its preset unchanged: the preset's measured error */
-    assert_true(num_at(num, "expected_error") == av_accuracy_preset(s.accuracy)->expected_error);
+    /* the scene runs its preset unchanged: the preset's measured error, the worst and per
+     * figure (null where unmeasured); no estimate was made */
+    const av_preset *pre = av_accuracy_preset(s.accuracy);
+    assert_true(num_at(num, "expected_error_worst") == pre->expected_error);
+    const cJSON *per = cJSON_GetObjectItem(num, "expected_error");
+    for (int i = 0; i < AV_HEADLINES; i++) {
+        const cJSON *x = cJSON_GetObjectItem(per, av_headline_names[i]);
+        assert_true(isnan(pre->figure_error[i]) ? cJSON_IsNull(x)
+                                                : x->valuedouble == pre->figure_error[i]);
+    }
+    assert_true(num_at(per, "structure_force_n") <= pre->expected_error);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(num, "error_estimate")));
     assert_true(num_at(num, "tolerance") == s.tolerance && num_at(num, "cell_m") == s.cell_m);
     assert_int_equal(cJSON_GetArrayItem(cJSON_GetObjectItem(num, "cells"), 1)->valueint, 3);
     assert_int_equal(cJSON_GetArrayItem(cJSON_GetObjectItem(num, "quadrature"), 0)->valueint, 8);
     assert_true(num_at(num, "iterations") == 1234);
     const cJSON *sum = cJSON_GetObjectItem(j, "summary");
     KEYS(sum, "structure_force_n", "force_per_metre_n_m", "max_wire_tension_n", "max_utilisation",
-         "max_deflection_m", "min_bond_fraction", "classic");
+         "max_deflection_m", "max_anchor_force_n", "max_pole_force_n", "min_bond_fraction",
+         "classic");
+    /* the largest resultant over the fixed points, |(20, 1, -2)|, and the one pole's force */
+    assert_true(fabs(num_at(sum, "max_anchor_force_n") - sqrt(405.0)) < 1e-12);
+    assert_true(num_at(sum, "max_pole_force_n") == 600);
     const cJSON *cl = cJSON_GetObjectItem(sum, "classic");
     KEYS(cl, "method", "creep_factor_k", "glide_factor_n", "force_per_metre_n_m", "ratio");
     assert_string_equal(cJSON_GetObjectItem(cl, "method")->valuestring, "Swiss guideline S'_N");
@@ -218,9 +233,10 @@ static void test_dynamic_has_mass_scaling(void **state) {
     cJSON *j = av_result_to_json(&s, &r, NULL);
     assert_non_null(j);
     const cJSON *num = cJSON_GetObjectItem(j, "numerics");
-    assert_int_equal(cJSON_GetArraySize(num), 13);
+    assert_int_equal(cJSON_GetArraySize(num), 15);
     assert_true(num_at(num, "mass_scaling") == 25);
     assert_true(cJSON_IsNull(cJSON_GetObjectItem(num, "expected_error")));
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(num, "expected_error_worst")));
     /* a knob overridden: still the preset the design named */
     assert_string_equal(str_at(num, "accuracy"), "draft");
     assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "design_sha256")));
@@ -245,7 +261,7 @@ static void test_standard_accuracy(void **state) {
     assert_string_equal(str_at(num, "accuracy"), "standard");
     const av_preset *p = av_accuracy_preset(AV_ACCURACY_STANDARD);
     assert_true(num_at(num, "cell_m") == p->cell_m && num_at(num, "tolerance") == p->tolerance);
-    assert_true(num_at(num, "expected_error") == p->expected_error);
+    assert_true(num_at(num, "expected_error_worst") == p->expected_error);
     cJSON_Delete(j);
     av_result_release(&r);
     av_scene_release(&s);

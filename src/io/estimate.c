@@ -1,0 +1,118 @@
+/*
+ * estimate.c — the error estimate of a run (avanet/design.h, API.md second round:
+ * numerics.error_estimate). The solver runs the same scene a second time, coarsened: cell
+ * size and time step twice the run's (the companion). With f_h the run's figure and f_2h
+ * the companion's, Richardson's rule for a method of order p gives the run's error
+ *
+ *     f_h - f = (f_2h - f_h) / (2^p - 1),  so  relative = |f_h - f_2h| / ((2^p - 1) |f_h|).
+ *
+ * The order is assumed, p = 1 (ESTIMATE_ORDER), not observed: a third, coarser solve (4 h)
+ * would observe it, but on the reference scenes that level is not yet in the asymptotic
+ * range (a 0.2 m cell is wider than a 0.15 m pole or anchor section) and the order it
+ * shows is wrong by far. On two_span the largest anchor force moves by 240, 36, 36 and 15 N
+ * from 0.2 to 0.1, 0.05, 0.025 and 0.0125 m cells: from 0.05 m the observed order is
+ * between 0 and 1.2, while 0.2 / 0.1 / 0.05 m would give 2.7 and an estimate 5x too small.
+ * Order 1 is what the discretisation has at least: a cell is held when its centre is inside
+ * a section (first order in the cell size), and the net's contacts are renewed once a step
+ * (first order in the step). Where a figure converges at order 2 the estimate is 3x too
+ * large; where it converges more slowly than order 1 it is too small (docs/accuracy.md).
+ *
+ * Choices where the contract is silent:
+ * - The companion runs only after a run whose status is ok; else there is no estimate.
+ * - Row heights follow avanet/cells.h at the doubled cell size, so a layer held at its
+ *   minimum rows keeps them: its rows do not double.
+ * - A figure that is zero in the run (no net: no tension, no anchor, no deflection) has no
+ *   relative error (NAN, written as null).
+ * - A companion that does not solve (unstable, failed, cannot be built) leaves every figure
+ *   without an estimate and says why.
+ */
+#include "avanet/design.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#define ESTIMATE_ORDER 1.0
+
+static double monotonic_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+av_scene av_estimate_companion(const av_scene *s) {
+    av_scene c = *s;
+    c.cell_m = 2.0 * s->cell_m;
+    c.time_step_s = fmin(2.0 * s->time_step_s, s->duration_s);
+    c.output_every_s = s->duration_s;
+    c.error_estimate = 0;
+    return c;
+}
+
+/* The phase's fraction and ETA as the outer hook sees them: the run takes [0, share] of
+ * the whole, the companion [share, 1]; while the run goes on, its ETA adds the companion's
+ * predicted time, the run's own (elapsed + left) times the ratio of their costs. */
+static int forward(void *ctx, double fraction, double eta_s) {
+    av_share *sh = ctx;
+    if (!sh->outer || !sh->outer->progress) return 0;
+    double whole, eta = eta_s;
+    if (sh->phase == 0) {
+        whole = fraction * sh->share;
+        if (eta_s >= 0) eta = eta_s + (monotonic_s() - sh->start_s + eta_s) * sh->ratio;
+    } else {
+        whole = sh->share + fraction * (1.0 - sh->share);
+    }
+    return sh->outer->progress(sh->outer->ctx, whole, eta);
+}
+
+const av_hooks *av_share_hooks(av_share *sh, const av_hooks *outer, double share, int phase) {
+    sh->outer = outer;
+    sh->share = share;
+    sh->phase = phase;
+    sh->start_s = monotonic_s();
+    sh->ratio = share > 0.0 && share < 1.0 ? (1.0 - share) / share : 0.0;
+    sh->hooks = (av_hooks){forward, sh};
+    return &sh->hooks;
+}
+
+int av_estimate_errors(const av_scene *s, const av_result *r, const av_hooks *hooks,
+                       av_estimate *est, char *why, size_t why_len) {
+    static const char *const status_names[] = {"ok", "unstable", "failed"};
+    av_scene c = av_estimate_companion(s);
+    av_result cr = {0};
+    memset(est, 0, sizeof *est);
+    est->made = 1;
+    est->order = ESTIMATE_ORDER;
+    est->cell_m = c.cell_m;
+    est->time_step_s = c.time_step_s;
+    for (int i = 0; i < AV_HEADLINES; i++)
+        est->relative[i] = NAN;
+    if (why && why_len) why[0] = '\0';
+    int rc = av_solve(&c, hooks, &cr);
+    est->companion_s = cr.numerics.wall_s;
+    if (rc == AV_ECANCEL || rc == AV_ENOMEM) {
+        av_result_release(&cr);
+        return rc;
+    }
+    if (rc != AV_OK || cr.status != AV_STATUS_OK) {
+        const char *status = rc != AV_OK ? "could not be built" : status_names[cr.status];
+        if (why && why_len)
+            snprintf(why, why_len,
+                     "error estimate: the companion solve (cell %g m, step %g s) %s%s%s%s; no "
+                     "estimate",
+                     c.cell_m, c.time_step_s, rc != AV_OK ? "" : "ended ", status,
+                     cr.n_messages ? ": " : "", cr.n_messages ? cr.messages[0] : "");
+        av_result_release(&cr);
+        return AV_OK;
+    }
+    double fh[AV_HEADLINES], f2h[AV_HEADLINES];
+    av_result_headlines(r, fh);
+    av_result_headlines(&cr, f2h);
+    double scale = pow(2.0, est->order) - 1.0;
+    for (int i = 0; i < AV_HEADLINES; i++)
+        if (fabs(fh[i]) > 0.0) est->relative[i] = fabs(fh[i] - f2h[i]) / (scale * fabs(fh[i]));
+    est->ok = 1;
+    av_result_release(&cr);
+    return AV_OK;
+}
