@@ -14,19 +14,29 @@ function table(caption, head, rows, attrs = {}) {
 /** A number cell that keeps the exact value (in N, m, …) beside the rounded text. */
 const num = (text, value) => el('td', { class: 'num', 'data-value': value, text });
 
+// "± 1.2 %": a headline figure's estimated relative error (numerics.error_estimate, from
+// the run's companion solve at twice the cell size), '' when the run has none.
+function estimated(r, key) {
+  const e = ((r.numerics || {}).error_estimate || {})[key];
+  if (!e || typeof e.relative !== 'number') return '';
+  return ` ± ${fmt(100 * e.relative, 2)} %`;
+}
+
 export function summary(r) {
   const s = r.summary || {};
   const c = s.classic || {};
   const items = [
-    ['Force on the structure', `${kN(s.structure_force_n)} kN`],
+    ['Force on the structure', `${kN(s.structure_force_n)} kN${estimated(r, 'structure_force_n')}`],
     ['Force per metre', `${kN(s.force_per_metre_n_m)} kN/m`],
     ['Classic S′N', c.force_per_metre_n_m !== undefined ? `${kN(c.force_per_metre_n_m)} kN/m` : '—'],
-    ['Largest wire tension', `${kN(s.max_wire_tension_n)} kN`],
+    ['Largest wire tension', `${kN(s.max_wire_tension_n)} kN${estimated(r, 'max_wire_tension_n')}`],
     ['Largest utilisation', fmt(s.max_utilisation)],
-    ['Largest deflection', `${fmt(s.max_deflection_m)} m`],
+    ['Largest deflection', `${fmt(s.max_deflection_m)} m${estimated(r, 'max_deflection_m')}`],
     ['Smallest bond fraction', fmt(s.min_bond_fraction)],
     ['Balance error', r.balance ? fmt(r.balance.relative_error, 2) : '—'],
   ];
+  if (s.max_anchor_force_n !== undefined) items.splice(4, 0, ['Largest anchor force', `${kN(s.max_anchor_force_n)} kN${estimated(r, 'max_anchor_force_n')}`]);
+  if (s.max_pole_force_n !== undefined) items.splice(5, 0, ['Largest pole force', `${kN(s.max_pole_force_n)} kN${estimated(r, 'max_pole_force_n')}`]);
   return el('dl', { class: 'cards' }, items.map(([k, v]) => el('div', { class: k === 'Largest utilisation' && s.max_utilisation > 1 ? 'card over' : 'card' }, el('dt', { text: k }), el('dd', { text: v }))));
 }
 
@@ -94,6 +104,7 @@ export function numerics(r, preset) {
     ['iterations', fmt(n.iterations, 6)],
     ['largest residual', fmt(n.max_residual, 2)],
     ['wall time', `${fmt(n.wall_s)} s`],
+    ['error estimate', n.error_estimate ? `companion at ${fmt(n.error_estimate.companion_cell_m)} m, ${fmt(n.error_estimate.companion_s)} s` : 'off'],
     ['solver', r.solver],
   ];
   const b = r.balance;
