@@ -88,8 +88,9 @@ int av_scene_expected_errors(const av_scene *scene, double err[AV_HEADLINES]);
 
 /**
  * The error estimate of a run (src/io/estimate.c, API.md numerics.error_estimate): the
- * relative error of each headline figure from a companion solve of the scene at twice the
- * cell size and time step, by Richardson's rule at order `order`.
+ * relative error of each headline figure from a companion solve of the scene at r times
+ * the cell size and time step (r = 2 unless a section is narrower), by Richardson's rule
+ * at order `order`.
  */
 typedef struct av_estimate {
     int made;                      /**< 0: none was asked for (written as null) */
@@ -99,12 +100,21 @@ typedef struct av_estimate {
     int observed;                  /**< 1: order observed; 0: assumed */
     double companion_s;            /**< the companion's wall time, s */
     double cell_m, time_step_s;    /**< the companion's knobs */
+    double ratio;                  /**< companion's cell over the run's, r */
 } av_estimate;
 
 /**
+ * The coarsening ratio r of the companion of s: 2, or less where twice the cell would be
+ * wider than the smallest section that catches snow (net contact sections, pole widths):
+ * min(2, smallest / cell_m). Below AV_ESTIMATE_MIN_RATIO no estimate is made.
+ */
+double av_estimate_ratio(const av_scene *s);
+#define AV_ESTIMATE_MIN_RATIO 1.25
+
+/**
  * The companion scene of s: a shallow copy (it shares s's layers, poles and panels; never
- * release it) with twice the cell size and time step (the step cut to the duration), one
- * history sample and no estimate of its own.
+ * release it) with r = av_estimate_ratio() (at least 1) times the cell size and time step
+ * (the step cut to the duration), one history sample and no estimate of its own.
  */
 av_scene av_estimate_companion(const av_scene *s);
 
@@ -177,7 +187,7 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  * bonds fail is not known before solving, so a finite failure stress always counts. A
  * scene whose model cannot be built costs the set-up only (its run stops there).
  * With simulation.error_estimate, av_design_cost_s() adds the cost of the companion solve
- * (av_estimate_companion()), priced by the same terms.
+ * (av_estimate_companion(), when one is made), priced by the same terms.
  */
 enum {
     AV_COST_T_FLOOR,

@@ -743,7 +743,7 @@ double av_design_cost_s(const av_scene *s) {
     av_design_cost_terms(s, t);
     for (int i = 0; i < AV_COST_TERMS; i++)
         cost += av_cost_coef_s[i] * t[i];
-    if (s->error_estimate) {
+    if (s->error_estimate && av_estimate_ratio(s) >= AV_ESTIMATE_MIN_RATIO) {
         av_scene companion = av_estimate_companion(s); /* has no estimate of its own */
         cost += av_design_cost_s(&companion);
     }

@@ -1,10 +1,10 @@
 /*
  * estimate.c — the error estimate of a run (avanet/design.h, API.md second round:
  * numerics.error_estimate). The solver runs the same scene a second time, coarsened: cell
- * size and time step twice the run's (the companion). With f_h the run's figure and f_2h
- * the companion's, Richardson's rule for a method of order p gives the run's error
+ * size and time step r = 2 times the run's (the companion). With f_h the run's figure and
+ * f_rh the companion's, Richardson's rule for a method of order p gives the run's error
  *
- *     f_h - f = (f_2h - f_h) / (2^p - 1),  so  relative = |f_h - f_2h| / ((2^p - 1) |f_h|).
+ *     f_h - f = (f_rh - f_h) / (r^p - 1),  so  relative = |f_h - f_rh| / ((r^p - 1) |f_h|).
  *
  * The order is assumed, p = 1 (ESTIMATE_ORDER), not observed: a third, coarser solve (4 h)
  * would observe it, but on the reference scenes that level is not yet in the asymptotic
@@ -17,10 +17,19 @@
  * (first order in the step). Where a figure converges at order 2 the estimate is 3x too
  * large; where it converges more slowly than order 1 it is too small (docs/accuracy.md).
  *
+ * The companion's cells stay no wider than the smallest section that catches snow (the
+ * net's contact sections, the poles' widths): a coarser grid catches snow by another rule
+ * (a section may hold no cell centre at all), so it is not the same discretisation. Where
+ * 2 h would be wider, r = smallest section / h. On cases/example.json at standard (0.08 m
+ * sections, 0.05 m cells) r = 2 gave the largest tension 3.51 kN against 2.22 kN, an
+ * estimate of 58 % where the true error is 0.008 %; r = 1.6 gives 1.8 %. Below r = 1.25
+ * (MIN_RATIO) the two solves are too alike for their difference to mean more than the
+ * equilibrium tolerance, and there is no estimate.
+ *
  * Choices where the contract is silent:
  * - The companion runs only after a run whose status is ok; else there is no estimate.
- * - Row heights follow avanet/cells.h at the doubled cell size, so a layer held at its
- *   minimum rows keeps them: its rows do not double.
+ * - Row heights follow avanet/cells.h at the coarser cell size, so a layer held at its
+ *   minimum rows keeps them: its rows do not coarsen.
  * - A figure that is zero in the run (no net: no tension, no anchor, no deflection) has no
  *   relative error (NAN, written as null).
  * - A companion that does not solve (unstable, failed, cannot be built) leaves every figure
@@ -34,6 +43,8 @@
 #include <time.h>
 
 #define ESTIMATE_ORDER 1.0
+#define MAX_RATIO 2.0
+#define MIN_RATIO AV_ESTIMATE_MIN_RATIO
 
 static double monotonic_s(void) {
     struct timespec ts;
@@ -41,10 +52,19 @@ static double monotonic_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+double av_estimate_ratio(const av_scene *s) {
+    double smallest = INFINITY;
+    if (s->net.present && s->net.contact_size_m > 0) smallest = s->net.contact_size_m;
+    for (int i = 0; i < s->n_poles && s->poles; i++)
+        if (s->poles[i].width_m > 0) smallest = fmin(smallest, s->poles[i].width_m);
+    return fmin(MAX_RATIO, smallest / s->cell_m);
+}
+
 av_scene av_estimate_companion(const av_scene *s) {
     av_scene c = *s;
-    c.cell_m = 2.0 * s->cell_m;
-    c.time_step_s = fmin(2.0 * s->time_step_s, s->duration_s);
+    double r = fmax(1.0, av_estimate_ratio(s));
+    c.cell_m = r * s->cell_m;
+    c.time_step_s = fmin(r * s->time_step_s, s->duration_s);
     c.output_every_s = s->duration_s;
     c.error_estimate = 0;
     return c;
@@ -88,7 +108,17 @@ int av_estimate_errors(const av_scene *s, const av_result *r, const av_hooks *ho
     est->time_step_s = c.time_step_s;
     for (int i = 0; i < AV_HEADLINES; i++)
         est->relative[i] = NAN;
+    est->ratio = c.cell_m / s->cell_m;
     if (why && why_len) why[0] = '\0';
+    if (av_estimate_ratio(s) < MIN_RATIO) {
+        if (why && why_len)
+            snprintf(why, why_len,
+                     "error estimate: the cells (%g m) are too close to the smallest section "
+                     "that catches snow for a coarser companion (at most %g m, a ratio "
+                     "below %g); no estimate",
+                     s->cell_m, av_estimate_ratio(s) * s->cell_m, MIN_RATIO);
+        return AV_OK;
+    }
     int rc = av_solve(&c, hooks, &cr);
     est->companion_s = cr.numerics.wall_s;
     if (rc == AV_ECANCEL || rc == AV_ENOMEM) {
@@ -109,7 +139,7 @@ int av_estimate_errors(const av_scene *s, const av_result *r, const av_hooks *ho
     double fh[AV_HEADLINES], f2h[AV_HEADLINES];
     av_result_headlines(r, fh);
     av_result_headlines(&cr, f2h);
-    double scale = pow(2.0, est->order) - 1.0;
+    double scale = pow(est->ratio, est->order) - 1.0;
     for (int i = 0; i < AV_HEADLINES; i++)
         if (fabs(fh[i]) > 0.0) est->relative[i] = fabs(fh[i] - f2h[i]) / (scale * fabs(fh[i]));
     est->ok = 1;

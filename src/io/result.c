@@ -166,6 +166,7 @@ static void add_estimate(writer *w, cJSON *o, const av_estimate *est) {
     put_num(w, x, "companion_s", est->companion_s, "/numerics/error_estimate");
     put_num(w, x, "companion_cell_m", est->cell_m, "/numerics/error_estimate");
     put_num(w, x, "companion_time_step_s", est->time_step_s, "/numerics/error_estimate");
+    put_num(w, x, "companion_ratio", est->ratio, "/numerics/error_estimate");
 }
 
 static void add_numerics(writer *w, cJSON *root, const av_scene *s, const av_result *r,

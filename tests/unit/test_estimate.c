@@ -144,6 +144,7 @@ static void test_companion_is_the_coarser_run(void **state) {
     assert_true(cJSON_IsObject(est));
     assert_true(num(est, "companion_s") > 0.0);
     assert_true(num(est, "companion_cell_m") == 0.1 && num(est, "companion_time_step_s") == 3600);
+    assert_true(num(est, "companion_ratio") == 2.0);
     for (int i = 0; i < AV_HEADLINES; i++) {
         assert_true(fh[i] == f0[i]);
         assert_true(fh[i] > 0.0);
@@ -158,6 +159,51 @@ static void test_companion_is_the_coarser_run(void **state) {
     cJSON_Delete(coarse_d);
     cJSON_Delete(without);
     cJSON_Delete(with);
+    cJSON_Delete(d);
+}
+
+/* The companion's cells stay no wider than the smallest section: two_span at standard
+ * (0.15 m sections and poles, 0.05 m cells) coarsens by 2; the example (0.08 m sections)
+ * by 1.6, time step alike; with 0.07 m cells the ratio would be 1.14, too close to 1, and
+ * the result says there is no estimate. */
+static void test_companion_stays_within_the_sections(void **state) {
+    (void)state;
+    static const struct {
+        const char *path;
+        double ratio;
+    } cases[] = {{"cases/reference/two_span.json", 2.0}, {"cases/example.json", 1.6}};
+    for (int i = 0; i < 2; i++) {
+        cJSON *d = load(cases[i].path);
+        set(sim_of(d), "accuracy", cJSON_CreateString("standard"));
+        av_scene s;
+        av_errors e;
+        av_errors_init(&e);
+        assert_int_equal(av_design_from_json(d, &s, &e), AV_OK);
+        av_errors_free(&e);
+        av_scene c = av_estimate_companion(&s);
+        assert_true(fabs(av_estimate_ratio(&s) - cases[i].ratio) < 1e-12);
+        assert_true(fabs(c.cell_m - cases[i].ratio * s.cell_m) < 1e-12);
+        assert_true(fabs(c.time_step_s - cases[i].ratio * s.time_step_s) < 1e-9);
+        assert_true(c.output_every_s == s.duration_s && !c.error_estimate);
+        av_scene_release(&s);
+        cJSON_Delete(d);
+    }
+    cJSON *d = load("cases/example.json");
+    set(sim_of(d), "duration_s", cJSON_CreateNumber(3600));
+    set(sim_of(d), "cell_m", cJSON_CreateNumber(0.07));
+    set(sim_of(d), "error_estimate", cJSON_CreateTrue());
+    cJSON *result = run(d);
+    const cJSON *est = estimate_of(result);
+    assert_true(num(est, "companion_s") == 0.0);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        assert_true(cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(est, av_headline_names[i]), "relative")));
+    const cJSON *msgs = cJSON_GetObjectItemCaseSensitive(result, "messages");
+    int said = 0;
+    for (const cJSON *m = msgs ? msgs->child : NULL; m; m = m->next)
+        said |= cJSON_IsString(m) && strstr(m->valuestring, "no estimate") != NULL;
+    assert_true(said);
+    cJSON_Delete(result);
     cJSON_Delete(d);
 }
 
@@ -209,6 +255,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_per_preset),
         cmocka_unit_test(test_companion_is_the_coarser_run),
+        cmocka_unit_test(test_companion_stays_within_the_sections),
         cmocka_unit_test(test_estimate_against_converged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
