@@ -191,10 +191,12 @@ def cli_run(design, tmp_path):
 
 
 def without_wall_time(result):
-    """A result without the fields that are measured times (numerics.wall_s and the time
-    spent in each effect), the only ones that differ between two runs of one design."""
+    """A result without the fields that are measured times (numerics.wall_s, the error
+    estimate's companion_s and the time spent in each effect), the only ones that differ
+    between two runs of one design."""
     r = copy.deepcopy(result)
     r.get("numerics", {}).pop("wall_s", None)
+    (r.get("numerics", {}).get("error_estimate") or {}).pop("companion_s", None)
     for effect in r.get("effects", []):
         effect.pop("time_s", None)
     return r
