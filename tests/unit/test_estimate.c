@@ -251,11 +251,50 @@ static void test_estimate_against_converged(void **state) {
     cJSON_Delete(d);
 }
 
+/* What the outer hook was told, and what it answers. */
+typedef struct told {
+    int calls, stop;
+    double fraction, eta_s;
+} told;
+
+static int outer_progress(void *ctx, double fraction, double eta_s) {
+    told *t = ctx;
+    t->calls++;
+    t->fraction = fraction;
+    t->eta_s = eta_s;
+    return t->stop;
+}
+
+/* The run takes [0, share] of the progress, its companion [share, 1]; while the run goes
+ * on, the ETA adds the companion's predicted time; a stop asked for reaches either solve. */
+static void test_progress_over_both_solves(void **state) {
+    (void)state;
+    told t = {0};
+    av_hooks outer = {outer_progress, &t};
+    av_share run, companion;
+    const av_hooks *h0 = av_share_hooks(&run, &outer, 0.8, 0);
+    const av_hooks *h1 = av_share_hooks(&companion, &outer, 0.8, 1);
+    assert_int_equal(h0->progress(h0->ctx, 0.5, -1.0), 0);
+    assert_true(fabs(t.fraction - 0.4) < 1e-12 && t.eta_s < 0);
+    assert_int_equal(h0->progress(h0->ctx, 0.5, 10.0), 0);
+    /* the run: 10 s left of at least 10 s, the companion a quarter of the run's time */
+    assert_true(t.eta_s >= 10.0 + 0.25 * 10.0 - 1e-9 && t.eta_s < 10.0 + 0.25 * 11.0);
+    assert_int_equal(h1->progress(h1->ctx, 0.5, 1.0), 0);
+    assert_true(fabs(t.fraction - 0.9) < 1e-12 && t.eta_s == 1.0);
+    t.stop = 1;
+    assert_int_equal(h0->progress(h0->ctx, 0.6, 1.0), 1);
+    assert_int_equal(h1->progress(h1->ctx, 0.6, 1.0), 1);
+    assert_int_equal(t.calls, 5);
+    const av_hooks *none = av_share_hooks(&run, NULL, 0.8, 0);
+    assert_int_equal(none->progress(none->ctx, 0.5, 1.0), 0);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_per_preset),
         cmocka_unit_test(test_companion_is_the_coarser_run),
         cmocka_unit_test(test_companion_stays_within_the_sections),
+        cmocka_unit_test(test_progress_over_both_solves),
         cmocka_unit_test(test_estimate_against_converged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
