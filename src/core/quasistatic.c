@@ -1,8 +1,9 @@
 /*
  * quasistatic.c — the default integrator (DESIGN.md section 6): creep steps of dt, each
- * solved for the equilibrium of every cell, net node and contact group by dynamic
- * relaxation (relax.h). Then contacts are updated (new fronts reaching their node, cells
- * that would pull their node upslope released) and bond failures checked; any change
+ * solved for the equilibrium of every cell, net node and contact group by Newton
+ * iterations on the sparse tangent (newton.c), with dynamic relaxation (relax.h) as the
+ * fallback from the best state Newton found. Then contacts are updated (new fronts reaching their
+ * node, cells that would pull their node upslope released) and bond failures checked; any change
  * re-enters the equilibrium of the same step until none is left. Each step starts from
  * the last step's increment scaled to the new step (a warm start: creep is nearly steady).
  */
