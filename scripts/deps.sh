@@ -4,6 +4,8 @@
 set -e
 need="build-essential pkg-config clang-format libmicrohttpd-dev libcjson-dev libsqlite3-dev \
 sqlite3 libgsl-dev libcmocka-dev libssl-dev python3 python3-pytest curl"
+# the independent SciPy references of tests/integration/test_coupled_reference.py
+need="$need python3-scipy python3-numpy"
 [ -n "$AVANET_EXTRA_DEPS" ] && need="$need $AVANET_EXTRA_DEPS"
 missing=""
 for p in $need; do
