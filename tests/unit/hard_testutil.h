@@ -78,12 +78,21 @@ static inline int ht_cap_message(const av_result *r) {
     return 0;
 }
 
+/* The largest out-of-balance force a dynamic ok run may end with, in units of the largest
+ * cell's weight along the slope (numerics.max_residual). An explicit run does not iterate to
+ * a tolerance: what is left is the inertia m a of its unknowns. An unknown that still
+ * accelerates with more than a whole cell's driving weight at the end rings or diverges
+ * (a stable step that is not, a damping of the wrong sign); the transients of the hard
+ * cases end at 0.25 and 0.39. */
+#define HT_DYNAMIC_RESIDUAL 1.0
+
 /*
  * The invariants of any solved scene s: finite figures, a documented status, a message
  * when not ok (and, quasi-static, the balance of the last equilibrium it reports), and
  * for an ok result no cap message, the global balance within 1e-6 and
  * (quasi-static) every step's largest residual within the tolerance, which is what an
- * equilibrium iteration stopped by its cap without saying so would break.
+ * equilibrium iteration stopped by its cap without saying so would break, or (dynamic)
+ * within HT_DYNAMIC_RESIDUAL.
  */
 static inline const char *ht_invariants(const av_scene *s, const av_result *r) {
     static char why[AV_MESSAGE_LEN + 64];
@@ -124,6 +133,12 @@ static inline const char *ht_invariants(const av_scene *s, const av_result *r) {
         !(r->numerics.max_residual <= s->tolerance * (1.0 + 1e-9))) {
         snprintf(why, sizeof why, "ok but largest residual %.3g above the tolerance %.3g",
                  r->numerics.max_residual, s->tolerance);
+        return why;
+    }
+    if (s->integrator == AV_INTEGRATOR_DYNAMIC &&
+        !(r->numerics.max_residual <= HT_DYNAMIC_RESIDUAL)) {
+        snprintf(why, sizeof why, "dynamic, ok but largest residual %.3g above %.3g",
+                 r->numerics.max_residual, HT_DYNAMIC_RESIDUAL);
         return why;
     }
     if (r->numerics.steps < 1) return "ok but no step taken";

@@ -11,6 +11,11 @@
  *                    error, 1 %;
  *   column_factor    one-column scenes: the creep velocity of the last step against the
  *                    analytic viscous profile times this factor (to 2 %);
+ *   blocked_columns  the columns (0-based, across the slope) a pole holds: exactly these
+ *                    have every cell below the pole's height at rest (u = 0);
+ *   net_share        [lo, hi]: the share of the driving force the net's wires carry to its
+ *                    fixed nodes along k1 (from the tensions and the deformed shape), so a
+ *                    case that says its net is loaded by the snow is;
  *   refine_pending   the refinement check cannot be afforded or does not hold yet (the
  *                    text says why): every other check runs, the test is reported skipped.
  * Every case: finite numbers everywhere, a documented status with a message unless ok,
@@ -88,6 +93,7 @@ static double summary_figure(const av_result *r, const char *key) {
     if (!strcmp(key, "max_deflection_m")) return r->summary.max_deflection_m;
     if (!strcmp(key, "min_bond_fraction")) return r->summary.min_bond_fraction;
     if (!strcmp(key, "time_step_s")) return r->numerics.time_step_s;
+    if (!strcmp(key, "max_residual")) return r->numerics.max_residual;
     if (!strcmp(key, "base_friction_n")) return r->history.base_friction_n[r->history.n - 1];
     fail_msg("unknown figure %s in expected.json", key);
     return NAN;
@@ -129,6 +135,55 @@ static void check_column(const av_scene *s, const av_result *r, double factor) {
         fprintf(stderr, "  column: largest deviation %.3g of the analytic %.3g m/s\n", err, vmax);
     assert_true(vmax > 0.0);
     assert_true(err <= COLUMN_TOL * vmax);
+}
+
+/* The columns every pole holds: those whose cells below the pole's height have not moved. */
+static void check_blocked_columns(const av_scene *s, const av_result *r, const cJSON *want) {
+    int n2 = r->snow.n2, n3 = r->snow.n3, held[4096] = {0}, n_want = cJSON_GetArraySize(want);
+    assert_true(n2 <= 4096 && s->n_poles > 0);
+    for (int j = 0; j < n2; j++) {
+        held[j] = 1;
+        for (int k = 0; k < n3; k++)
+            if (r->snow.x3_m[k] < s->poles[0].height_m && r->snow.displacement_m[j * n3 + k] != 0.0)
+                held[j] = 0;
+    }
+    int bad = 0;
+    for (int j = 0; j < n2; j++) {
+        int listed = 0;
+        for (int i = 0; i < n_want; i++)
+            listed |= cJSON_GetArrayItem(want, i)->valueint == j;
+        if (listed != held[j]) {
+            fprintf(stderr, "  column %d (x2 = %.4g m) %s, expected %s\n", j, r->snow.x2_m[j],
+                    held[j] ? "held" : "free", listed ? "held" : "free");
+            bad = 1;
+        }
+    }
+    assert_false(bad);
+}
+
+/* Share of the driving force the wires deliver to the fixed nodes along k1: a wire pulls a
+ * fixed end towards its other end, and the anchor holds the opposite. */
+static double net_share(const av_result *r) {
+    int *fixed = calloc((size_t)r->net.n_nodes + 1, sizeof(int));
+    assert_non_null(fixed);
+    for (int i = 0; i < r->net.n_fixed; i++)
+        fixed[r->net.fixed[i]] = 1;
+    double load = 0.0;
+    for (int w = 0; w < r->net.n_wires; w++) {
+        int a = r->net.wires[w][0], b = r->net.wires[w][1];
+        double d[3];
+        for (int k = 0; k < 3; k++)
+            d[k] = r->net.nodes_m[b][k] - r->net.nodes_m[a][k];
+        if (r->net.period_m > 0.0 && r->net.wire_wrap)
+            d[1] += r->net.wire_wrap[w] * r->net.period_m;
+        double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (!(len > 0.0)) continue;
+        double pull = r->net.tension_n[w] * d[0] / len; /* on a, along k1 */
+        if (fixed[a]) load += pull;
+        if (fixed[b]) load -= pull;
+    }
+    free(fixed);
+    return load / r->balance.driving_n;
 }
 
 static int refines(const cJSON *exp, const char *what) {
@@ -229,6 +284,16 @@ static int run_case(const char *name, const cJSON *exp) {
                hi = cJSON_GetArrayItem(f, 1)->valuedouble;
         if (!(v >= lo && v <= hi))
             fprintf(stderr, "  %s = %.9g outside [%.9g, %.9g]\n", f->string, v, lo, hi);
+        assert_true(v >= lo && v <= hi);
+    }
+    const cJSON *cols = cJSON_GetObjectItemCaseSensitive(exp, "blocked_columns");
+    if (cJSON_IsArray(cols)) check_blocked_columns(&s, &r, cols);
+    const cJSON *share = cJSON_GetObjectItemCaseSensitive(exp, "net_share");
+    if (cJSON_IsArray(share)) {
+        double v = net_share(&r);
+        double lo = cJSON_GetArrayItem(share, 0)->valuedouble,
+               hi = cJSON_GetArrayItem(share, 1)->valuedouble;
+        fprintf(stderr, "  net share of the driving force %.4f\n", v);
         assert_true(v >= lo && v <= hi);
     }
     const cJSON *factor = cJSON_GetObjectItemCaseSensitive(exp, "column_factor");

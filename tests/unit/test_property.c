@@ -34,6 +34,19 @@
 
 #define N_FIXED_SEEDS 200
 
+/* What the fixed list (seeds 1..200) ends with today: a regression that makes more designs
+ * unstable or failed, or fewer, changes these and fails the test (a counted change must be
+ * explained and the counts moved with it). The one failed design is seed 199, the paper
+ * stencil's (README); no design with the compact stencil may end failed at all. */
+#define FIXED_UNSTABLE 21
+#define FIXED_FAILED 1
+/* Equilibrium iterations (Newton and relaxation) of the whole fixed list, measured
+ * 92 211; the bound is 1.5 times that: a regression that makes the
+ * iterations converge more slowly (a wrong tangent, a line search that stalls) shows here
+ * long before a cap is reached. */
+#define FIXED_ITERATIONS_MEASURED 92211L
+#define FIXED_ITERATIONS_BOUND (3L * FIXED_ITERATIONS_MEASURED / 2L)
+
 /* --- the generator --- */
 
 typedef struct rng {
@@ -241,8 +254,10 @@ static double now_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Solve one design; NULL when every invariant holds, else why not (static storage). */
-static const char *check_design(const cJSON *d, int *status) {
+/* Solve one design; NULL when every invariant holds, else why not (static storage). A design
+ * with the compact stencil must not end failed: it has a symmetric tangent and converges
+ * wherever an equilibrium exists (the paper stencil's failures are documented). */
+static const char *check_design(const cJSON *d, int *status, long *iterations) {
     static char why[1024];
     av_scene s;
     av_result r;
@@ -257,6 +272,12 @@ static const char *check_design(const cJSON *d, int *status) {
     } else {
         bad = ht_invariants(&s, &r);
         *status = (int)r.status;
+        *iterations = r.numerics.iterations;
+        if (!bad && r.status == AV_STATUS_FAILED && s.stencil == AV_STENCIL_COMPACT) {
+            snprintf(why, sizeof why, "failed with the compact stencil: %s",
+                     r.n_messages ? r.messages[0] : "no message");
+            bad = why;
+        }
     }
     if (bad && bad != why) {
         snprintf(why, sizeof why, "%s", bad);
@@ -282,6 +303,7 @@ static void test_random_designs(void **state) {
     int verbose = getenv("AVANET_PROPERTY_VERBOSE") != NULL;
     if (env && *env) seeds[n++] = strtoull(env, NULL, 10);
     int failures = 0, by_status[3] = {0, 0, 0};
+    long iterations = 0;
     void (*old_segv)(int) = signal(SIGSEGV, on_crash);
     void (*old_fpe)(int) = signal(SIGFPE, on_crash);
     void (*old_abrt)(int) = signal(SIGABRT, on_crash);
@@ -294,8 +316,10 @@ static void test_random_designs(void **state) {
         cJSON *printed = cJSON_Parse(text);
         assert_non_null(printed);
         int status = -1;
+        long its = 0;
         double t0 = verbose ? now_s() : 0.0;
-        const char *bad = check_design(printed, &status);
+        const char *bad = check_design(printed, &status, &its);
+        iterations += its;
         cJSON_Delete(printed);
         if (verbose) {
             double spent = now_s() - t0;
@@ -316,10 +340,20 @@ static void test_random_designs(void **state) {
     signal(SIGSEGV, old_segv);
     signal(SIGFPE, old_fpe);
     signal(SIGABRT, old_abrt);
-    fprintf(stderr, "property: %d designs, %d ok, %d unstable, %d failed, %d broke an invariant\n",
-            n, by_status[0], by_status[1], by_status[2], failures);
+    fprintf(stderr,
+            "property: %d designs, %d ok, %d unstable, %d failed, %d broke an invariant, "
+            "%ld iterations\n",
+            n, by_status[0], by_status[1], by_status[2], failures, iterations);
     assert_true(n >= designs);
     assert_int_equal(failures, 0);
+    if (first == 1 && designs == N_FIXED_SEEDS && n == designs) {
+        assert_int_equal(by_status[AV_STATUS_UNSTABLE], FIXED_UNSTABLE);
+        assert_int_equal(by_status[AV_STATUS_FAILED], FIXED_FAILED);
+        if (iterations > FIXED_ITERATIONS_BOUND)
+            fprintf(stderr, "property: %ld iterations, above the bound %ld\n", iterations,
+                    FIXED_ITERATIONS_BOUND);
+        assert_true(iterations <= FIXED_ITERATIONS_BOUND);
+    }
 }
 
 /* The generator itself: every design it makes is valid, and one seed gives one design. */
