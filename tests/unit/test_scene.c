@@ -326,6 +326,46 @@ static void build_model_at(const char *path, double cell_m, av_scene *s, av_mode
     cJSON_Delete(d);
 }
 
+/* The Coulomb return mapping of the ground, both signs: a column of column_one_layer.json
+ * (one cell wide) whose base cell moves by du in a step of dt = 3600 s (3e4 Maxwell times, so
+ * the ground face's stress is viscous, tau = mu_v du / (d dt), d half the base cell, mu_v =
+ * beta0^2 eta / 15) sticks while |tau| A < tan(phi) N and carries exactly tan(phi) N against
+ * the motion once it slips, N = the column's weight times cos psi. */
+static void test_coulomb_return_mapping_both_signs(void **state) {
+    (void)state;
+    av_scene s;
+    av_model m;
+    build_model_at("cases/reference/column_one_layer.json", 0.05, &s, &m);
+    m.dt = 3600.0;
+    const av_layer *ly = &s.layers[0];
+    double beta0 = ly->coordination * ly->density_kg_m3 / AV_RHO_ICE_KG_M3;
+    double mu_v = beta0 * beta0 * ly->ice.viscosity_pa_s / 15.0;
+    double d = 0.5 * m.row_h[0], area = s.length_m * m.w_e;
+    double weight = 0.0;
+    for (int l = 0; l < s.n_layers; l++)
+        weight += s.layers[l].density_kg_m3 * s.layers[l].thickness_m * area * AV_G_M_S2;
+    double cap =
+        tan(s.ground_friction_deg * M_PI / 180.0) * weight * cos(s.slope_deg * M_PI / 180.0);
+    double stiff = area * mu_v / (d * m.dt); /* N per m of du */
+    double *f = calloc((size_t)m.n_cells, sizeof(double));
+    assert_non_null(f);
+    const double shares[] = {0.5, -0.5, 3.0, -3.0}; /* of the du that reaches the cap */
+    for (int k = 0; k < 4; k++) {
+        memset(f, 0, sizeof(double) * (size_t)m.n_cells);
+        memset(m.du, 0, sizeof(double) * (size_t)m.n_cells);
+        m.du[0] = shares[k] * cap / stiff;
+        av_friction_forces(&m, f);
+        double want = fabs(shares[k]) < 1.0 ? -stiff * m.du[0] : (m.du[0] > 0 ? -cap : cap);
+        if (!(fabs(f[0] - want) <= 1e-9 * cap))
+            fprintf(stderr, "du %.3g m: ground force %.9g N, closed form %.9g N (cap %.6g N)\n",
+                    m.du[0], f[0], want, cap);
+        assert_true(fabs(f[0] - want) <= 1e-9 * cap);
+    }
+    free(f);
+    av_model_release(&m);
+    av_scene_release(&s);
+}
+
 /* Net shear force on every interior cell of a checkerboard displacement (+s, -s, ...). */
 static double checkerboard_force(const char *stencil, double *sign_ok) {
     cJSON *d = load("cases/reference/poles_only.json");
@@ -716,6 +756,7 @@ int main(void) {
         cmocka_unit_test(test_column_creep_one_layer),
         cmocka_unit_test(test_column_creep_two_layers),
         cmocka_unit_test(test_glide_unstable),
+        cmocka_unit_test(test_coulomb_return_mapping_both_signs),
         cmocka_unit_test(test_no_structure_one_column),
         cmocka_unit_test(test_reference_balance),
         cmocka_unit_test(test_symmetry),
