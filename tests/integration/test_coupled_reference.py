@@ -292,6 +292,83 @@ def test_loaded_net_nodes_balance(name, tmp_path):
     assert snow.sum() >= NET_SHARE * r["summary"]["structure_force_n"], snow.sum()
 
 
+def parts_of_section(design, r, dx=0.001):
+    """Area of each free node's part of the snow's cross-section, by brute force on points dx
+    apart (DESIGN.md section 5): a point inside a pole or a fixed node's section is held by
+    the structure; else it belongs to the nearest free node whose square section holds it
+    (on periodic sides, at the node's image nearest to it)."""
+    from scipy.spatial import cKDTree
+    n = r["net"]
+    x = np.array(n["nodes_m"])[:, 1:]
+    fixed = np.zeros(len(x), dtype=bool)
+    fixed[n["fixed"]] = True
+    pack = design["snowpack"]
+    W, H = pack["width_m"], sum(ly["thickness_m"] for ly in pack["layers"])
+    half = 0.5 * design["structure"]["net"]["contact_size_m"]
+    g2, g3 = np.meshgrid(np.arange(dx / 2, W, dx), np.arange(dx / 2, H, dx), indexing="ij")
+    pts = np.c_[g2.ravel(), g3.ravel()]
+    held = np.zeros(len(pts), dtype=bool)
+    for p in design["structure"].get("poles", []):
+        held |= (np.abs(pts[:, 0] - p["x2_m"]) <= 0.5 * p["width_m"]) & (pts[:, 1] < p["height_m"])
+    images = [x] + ([x + [W, 0.0], x - [W, 0.0]] if pack["sides"] == "periodic" else [])
+    where, node = np.vstack(images), np.tile(np.arange(len(x)), len(images))
+    _, near = cKDTree(where).query(pts, k=16)  # nearest first
+    owner = -np.ones(len(pts), dtype=int)
+    for k in range(near.shape[1]):
+        j, q = node[near[:, k]], where[near[:, k]]
+        inside = (np.abs(pts[:, 0] - q[:, 0]) <= half) & (np.abs(pts[:, 1] - q[:, 1]) <= half)
+        held |= inside & fixed[j]
+        take = inside & ~fixed[j] & (owner < 0)
+        owner[take] = j[take]
+    owner[held] = -1
+    return np.bincount(owner[owner >= 0], minlength=len(x)) * dx * dx
+
+
+def test_flat_net_under_uniform_load(tmp_path):
+    """A flat net (no bulge) across the whole section of a periodic pack (cases/hard/
+    stiff_net_5cm_mesh with light wires, 5 cm mesh and sections, for ten days): once the snow
+    rests on the net, its creep has stopped and its viscous stress relaxed, so each node
+    carries the weight along the slope of its own part of the section, rho g sin psi L A_j,
+    a uniform load. The structure takes the whole driving force (1e-5: the last creep left);
+    the free nodes together take their parts' weight to 0.2 % (measured 0.02 %), and each
+    node away from poles, anchors, ground and surface to 3 % (measured at most 2.1 %, median
+    0.5 %: the cells' shares are their areas in the section to 1 % on 2.5 cm cells
+    (test_scene), and a cell is whole on either side of a section's edge). On the case's own
+    two days the snow is still creeping into the 1 cm bulge and the nodes carry 7 % less."""
+    d = json.loads((REPO / "cases/hard/stiff_net_5cm_mesh.json").read_text())
+    net = d["structure"]["net"]
+    net.update(sag_m=0.0, wire={"young_pa": 1.6e11, "area_m2": 2e-6, "breaking_load_n": 3000.0},
+               perimeter={"young_pa": 1.6e11, "area_m2": 5e-6, "breaking_load_n": 7500.0})
+    d["simulation"].update(duration_s=10 * 86400.0, time_step_s=86400.0)
+    r = avanet_run(d, tmp_path)
+    assert 0.1 <= r["summary"]["max_utilisation"] <= 0.6
+    assert abs(r["summary"]["structure_force_n"] - r["balance"]["driving_n"]) <= \
+        1e-5 * r["balance"]["driving_n"]
+    snow, _, _ = net_node_balance(r, d)
+    area = parts_of_section(d, r)
+    n = r["net"]
+    free = [i for i in range(len(n["nodes_m"])) if i not in set(n["fixed"])]
+    layer0 = d["snowpack"]["layers"][0]
+    pressure = layer0["density_kg_m3"] * G * math.sin(math.radians(d["slope"]["angle_deg"])) \
+        * d["snowpack"]["length_m"]
+    want = pressure * area[free]
+    assert abs(snow.sum() - want.sum()) <= 2e-3 * want.sum(), (snow.sum(), want.sum())
+    half = 0.5 * net["contact_size_m"]
+    H, W = layer0["thickness_m"], d["snowpack"]["width_m"]
+    x = np.array(n["nodes_m"])[free]
+    anchors = np.array(n["nodes_m"])[n["fixed"]]
+    inner = (x[:, 2] > 3 * half) & (x[:, 2] < H - 3 * half)
+    for p in d["structure"]["poles"]:
+        gap = np.abs((x[:, 1] - p["x2_m"] + W / 2) % W - W / 2)
+        inner &= gap > 0.5 * p["width_m"] + 3 * half
+    for a in anchors:
+        gap2 = np.abs((x[:, 1] - a[1] + W / 2) % W - W / 2)
+        inner &= np.maximum(gap2, np.abs(x[:, 2] - a[2])) > 3 * half
+    assert inner.sum() >= 50
+    err = np.abs(snow[inner] - want[inner]) / want[inner]
+    assert err.max() <= 0.03, (err.max(), np.median(err))
+
+
 def headline(r):
     anchor = max(math.hypot(*f["force_n"]) for f in r["fixed_points"])
     return r["summary"]["max_wire_tension_n"], anchor
