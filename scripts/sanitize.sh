@@ -22,8 +22,10 @@ mkdir -p "$reports"
 status=0
 t0=$(date +%s)
 
+# AVANET_HARD_REFINE=0: the coupled references' runs on the finest grids and longest spans
+# are left to the plain run, as the hard cases' refinements are (the same code again).
 integration() {
-    AVANET_BIN="$root/$build/avanet" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
+    AVANET_HARD_REFINE=0 AVANET_BIN="$root/$build/avanet" /usr/bin/python3 -m pytest -q -p no:cacheprovider \
         --durations=5 tests/integration || status=1
 }
 

@@ -14,7 +14,9 @@
   for one of them the largest tension and anchor force against the converged value of three
   grids.
 
-Tolerances are stated where they are used, each with its reason.
+Tolerances are stated where they are used, each with its reason. AVANET_HARD_REFINE=0 (the
+sanitizer runs, scripts/sanitize.sh) skips the two costly runs, the 1.25 cm refinement and
+the ten days of the flat net: the same code as the others, which the plain run checks.
 """
 import copy
 import json
@@ -32,6 +34,10 @@ REPO = Path(__file__).resolve().parents[2]
 BIN = os.environ.get("AVANET_BIN", str(REPO / "build" / "avanet"))
 G = 9.81
 STEEL = 7850.0
+
+
+COSTLY = pytest.mark.skipif(os.environ.get("AVANET_HARD_REFINE") == "0",
+                            reason="AVANET_HARD_REFINE=0: the plain run checks it")
 
 
 def avanet_run(design, tmp_path, cell=None):
@@ -324,6 +330,7 @@ def parts_of_section(design, r, dx=0.001):
     return np.bincount(owner[owner >= 0], minlength=len(x)) * dx * dx
 
 
+@COSTLY
 def test_flat_net_under_uniform_load(tmp_path):
     """A flat net (no bulge) across the whole section of a periodic pack (cases/hard/
     stiff_net_5cm_mesh with light wires, 5 cm mesh and sections, for ten days): once the snow
@@ -374,6 +381,7 @@ def headline(r):
     return r["summary"]["max_wire_tension_n"], anchor
 
 
+@COSTLY
 def test_loaded_net_converges_to_its_limit(tmp_path):
     """The slack row (perimeter utilisation 0.1) on 5, 2.5 and 1.25 cm cells: the largest
     tension and the largest anchor force converge (each halving moves them less than the one
