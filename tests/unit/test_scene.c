@@ -456,26 +456,36 @@ static void test_section_edge_distance(void **state) {
 /* (55): a cell in contact moves with its node, so at the end of every step its front
  * L + u sits on the node's X1, however many steps it has stayed there. Short steps on the
  * slack net give many steps of contact (a gap kept from the step the contact was made
- * once dragged such cells upslope again in every later step). */
-static void test_contact_front_on_node(void **state) {
-    (void)state;
+ * once dragged such cells upslope again in every later step). And the release rule: a
+ * cell that would pull its node upslope leaves it, so every cell still in contact at the
+ * end of a step pushes (its reaction R >= 0, to 1e-12 of the largest cell weight). The
+ * 5 cm steel mesh on 2.5 cm cells and day steps has cells that straddle sections and push
+ * weakly: kept until R < -1 N, one pulls its node by 0.37 N in the first step. (There a held
+ * cell whose nearest node changes moves on with its new nodes from where it is, so its front
+ * need not sit on their X1: front_on_node is 0.) */
+static void check_contacts(const char *path, double cell_m, double dt, int steps,
+                           int front_on_node) {
     av_scene s;
     av_model m;
-    build_model_at("cases/hard/slack_net_sag_1m.json", 0.05, &s, &m);
+    build_model_at(path, cell_m, &s, &m);
     av_work w;
     assert_int_equal(av_work_init(&w, &m), AV_OK);
     int touching = 0;
-    for (int k = 0; k < 24; k++) {
+    for (int k = 0; k < steps; k++) {
         av_step_stats st;
         char msg[256];
-        assert_int_equal(av_quasistatic_step(&m, &w, 900.0, &st, msg, sizeof msg), AV_OK);
+        assert_int_equal(av_quasistatic_step(&m, &w, dt, &st, msg, sizeof msg), AV_OK);
         for (int c = 0; c < m.n_cells; c++) {
             if (m.blocked[c] || m.contact[c] != AV_CELL_TOUCH) continue;
             double front = s.length_m + m.u[c];
             double node = av_contact_x1(&m, c, (const double(*)[3])m.x);
-            if (!(fabs(front - node) < 1e-9))
+            if (front_on_node && !(fabs(front - node) < 1e-9))
                 fprintf(stderr, "step %d cell %d: front %.12g, node %.12g\n", k, c, front, node);
-            assert_true(fabs(front - node) < 1e-9);
+            assert_true(!front_on_node || fabs(front - node) < 1e-9);
+            if (!(m.reaction[c] >= -1e-12 * m.force_scale))
+                fprintf(stderr, "%s step %d cell %d in contact pulls its node: R = %.6g N\n", path,
+                        k, c, m.reaction[c]);
+            assert_true(m.reaction[c] >= -1e-12 * m.force_scale);
             touching += k > 0;
         }
     }
@@ -483,6 +493,12 @@ static void test_contact_front_on_node(void **state) {
     av_work_release(&w);
     av_model_release(&m);
     av_scene_release(&s);
+}
+
+static void test_contact_front_on_node(void **state) {
+    (void)state;
+    check_contacts("cases/hard/slack_net_sag_1m.json", 0.05, 900.0, 24, 1);
+    check_contacts("cases/hard/stiff_net_5cm_mesh.json", 0.025, 86400.0, 3, 0);
 }
 
 /* Area of node j's part of the snow, by brute force on points dx apart: the points of its
