@@ -34,18 +34,19 @@
 
 #define N_FIXED_SEEDS 200
 
-/* What the fixed list (seeds 1..200) ends with today: a regression that makes more designs
- * unstable or failed, or fewer, changes these and fails the test (a counted change must be
- * explained and the counts moved with it). The one failed design is seed 199, the paper
- * stencil's (README); no design with the compact stencil may end failed at all. */
-#define FIXED_UNSTABLE 21
-#define FIXED_FAILED 1
-/* Equilibrium iterations (Newton and relaxation) of the whole fixed list, measured
- * 92 211; the bound is 1.5 times that: a regression that makes the
- * iterations converge more slowly (a wrong tangent, a line search that stalls) shows here
- * long before a cap is reached. */
-#define FIXED_ITERATIONS_MEASURED 92211L
-#define FIXED_ITERATIONS_BOUND (3L * FIXED_ITERATIONS_MEASURED / 2L)
+/* What the fixed list ends with today, for its first 50 seeds (the sanitizer run's) and for
+ * all 200: a regression that makes more designs unstable or failed, or fewer, changes these
+ * counts and fails the test (a counted change must be explained and the counts moved with
+ * it). The one failed design is seed 199, the paper stencil's (README); no design with the
+ * compact stencil may end failed at all. The equilibrium iterations (Newton and relaxation)
+ * of the list may be at most 1.5 times today's: a regression that makes the iterations
+ * converge more slowly (a wrong tangent, a line search that stalls) shows here long before a
+ * cap is reached. */
+typedef struct fixed_outcome {
+    int designs, unstable, failed;
+    long iterations;
+} fixed_outcome;
+static const fixed_outcome fixed_outcomes[] = {{50, 4, 0, 17134L}, {200, 21, 1, 92211L}};
 
 /* --- the generator --- */
 
@@ -346,13 +347,15 @@ static void test_random_designs(void **state) {
             n, by_status[0], by_status[1], by_status[2], failures, iterations);
     assert_true(n >= designs);
     assert_int_equal(failures, 0);
-    if (first == 1 && designs == N_FIXED_SEEDS && n == designs) {
-        assert_int_equal(by_status[AV_STATUS_UNSTABLE], FIXED_UNSTABLE);
-        assert_int_equal(by_status[AV_STATUS_FAILED], FIXED_FAILED);
-        if (iterations > FIXED_ITERATIONS_BOUND)
-            fprintf(stderr, "property: %ld iterations, above the bound %ld\n", iterations,
-                    FIXED_ITERATIONS_BOUND);
-        assert_true(iterations <= FIXED_ITERATIONS_BOUND);
+    for (size_t k = 0; k < sizeof fixed_outcomes / sizeof *fixed_outcomes; k++) {
+        const fixed_outcome *o = &fixed_outcomes[k];
+        if (first != 1 || designs != o->designs || n != designs) continue;
+        long bound = 3L * o->iterations / 2L;
+        if (iterations > bound)
+            fprintf(stderr, "property: %ld iterations, above the bound %ld\n", iterations, bound);
+        assert_int_equal(by_status[AV_STATUS_UNSTABLE], o->unstable);
+        assert_int_equal(by_status[AV_STATUS_FAILED], o->failed);
+        assert_true(iterations <= bound);
     }
 }
 
