@@ -137,15 +137,18 @@ static void check_column(const av_scene *s, const av_result *r, double factor) {
     assert_true(err <= COLUMN_TOL * vmax);
 }
 
-/* The columns every pole holds: those whose cells below the pole's height have not moved. */
+/* The columns the poles hold: those whose cells below the lowest pole's height have not
+ * moved (a free column creeps, or glides, from its base up). */
 static void check_blocked_columns(const av_scene *s, const av_result *r, const cJSON *want) {
     int n2 = r->snow.n2, n3 = r->snow.n3, held[4096] = {0}, n_want = cJSON_GetArraySize(want);
     assert_true(n2 <= 4096 && s->n_poles > 0);
+    double low = s->poles[0].height_m;
+    for (int p = 1; p < s->n_poles; p++)
+        low = fmin(low, s->poles[p].height_m);
     for (int j = 0; j < n2; j++) {
         held[j] = 1;
         for (int k = 0; k < n3; k++)
-            if (r->snow.x3_m[k] < s->poles[0].height_m && r->snow.displacement_m[j * n3 + k] != 0.0)
-                held[j] = 0;
+            if (r->snow.x3_m[k] < low && r->snow.displacement_m[j * n3 + k] != 0.0) held[j] = 0;
     }
     int bad = 0;
     for (int j = 0; j < n2; j++) {
