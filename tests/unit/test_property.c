@@ -34,6 +34,20 @@
 
 #define N_FIXED_SEEDS 200
 
+/* What the fixed list ends with today, for its first 50 seeds (the sanitizer run's) and for
+ * all 200: a regression that makes more designs unstable or failed, or fewer, changes these
+ * counts and fails the test (a counted change must be explained and the counts moved with
+ * it). The one failed design is seed 199, the paper stencil's (README); no design with the
+ * compact stencil may end failed at all. The equilibrium iterations (Newton and relaxation)
+ * of the list may be at most 1.5 times today's: a regression that makes the iterations
+ * converge more slowly (a wrong tangent, a line search that stalls) shows here long before a
+ * cap is reached. */
+typedef struct fixed_outcome {
+    int designs, unstable, failed;
+    long iterations;
+} fixed_outcome;
+static const fixed_outcome fixed_outcomes[] = {{50, 4, 0, 17134L}, {200, 21, 1, 92211L}};
+
 /* --- the generator --- */
 
 typedef struct rng {
@@ -241,8 +255,10 @@ static double now_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Solve one design; NULL when every invariant holds, else why not (static storage). */
-static const char *check_design(const cJSON *d, int *status) {
+/* Solve one design; NULL when every invariant holds, else why not (static storage). A design
+ * with the compact stencil must not end failed: it has a symmetric tangent and converges
+ * wherever an equilibrium exists (the paper stencil's failures are documented). */
+static const char *check_design(const cJSON *d, int *status, long *iterations) {
     static char why[1024];
     av_scene s;
     av_result r;
@@ -257,6 +273,12 @@ static const char *check_design(const cJSON *d, int *status) {
     } else {
         bad = ht_invariants(&s, &r);
         *status = (int)r.status;
+        *iterations = r.numerics.iterations;
+        if (!bad && r.status == AV_STATUS_FAILED && s.stencil == AV_STENCIL_COMPACT) {
+            snprintf(why, sizeof why, "failed with the compact stencil: %s",
+                     r.n_messages ? r.messages[0] : "no message");
+            bad = why;
+        }
     }
     if (bad && bad != why) {
         snprintf(why, sizeof why, "%s", bad);
@@ -282,6 +304,7 @@ static void test_random_designs(void **state) {
     int verbose = getenv("AVANET_PROPERTY_VERBOSE") != NULL;
     if (env && *env) seeds[n++] = strtoull(env, NULL, 10);
     int failures = 0, by_status[3] = {0, 0, 0};
+    long iterations = 0;
     void (*old_segv)(int) = signal(SIGSEGV, on_crash);
     void (*old_fpe)(int) = signal(SIGFPE, on_crash);
     void (*old_abrt)(int) = signal(SIGABRT, on_crash);
@@ -294,8 +317,10 @@ static void test_random_designs(void **state) {
         cJSON *printed = cJSON_Parse(text);
         assert_non_null(printed);
         int status = -1;
+        long its = 0;
         double t0 = verbose ? now_s() : 0.0;
-        const char *bad = check_design(printed, &status);
+        const char *bad = check_design(printed, &status, &its);
+        iterations += its;
         cJSON_Delete(printed);
         if (verbose) {
             double spent = now_s() - t0;
@@ -316,10 +341,22 @@ static void test_random_designs(void **state) {
     signal(SIGSEGV, old_segv);
     signal(SIGFPE, old_fpe);
     signal(SIGABRT, old_abrt);
-    fprintf(stderr, "property: %d designs, %d ok, %d unstable, %d failed, %d broke an invariant\n",
-            n, by_status[0], by_status[1], by_status[2], failures);
+    fprintf(stderr,
+            "property: %d designs, %d ok, %d unstable, %d failed, %d broke an invariant, "
+            "%ld iterations\n",
+            n, by_status[0], by_status[1], by_status[2], failures, iterations);
     assert_true(n >= designs);
     assert_int_equal(failures, 0);
+    for (size_t k = 0; k < sizeof fixed_outcomes / sizeof *fixed_outcomes; k++) {
+        const fixed_outcome *o = &fixed_outcomes[k];
+        if (first != 1 || designs != o->designs || n != designs) continue;
+        long bound = 3L * o->iterations / 2L;
+        if (iterations > bound)
+            fprintf(stderr, "property: %ld iterations, above the bound %ld\n", iterations, bound);
+        assert_int_equal(by_status[AV_STATUS_UNSTABLE], o->unstable);
+        assert_int_equal(by_status[AV_STATUS_FAILED], o->failed);
+        assert_true(iterations <= bound);
+    }
 }
 
 /* The generator itself: every design it makes is valid, and one seed gives one design. */
