@@ -9,14 +9,12 @@ $(COST_TERMS): bench/cost_terms.c $(LIBIO) $(LIBCORE)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(PKG_CFLAGS) -o $@ $< $(LIBIO) $(LIBCORE) $(LDFLAGS) $(LDLIBS)
 
-.PHONY: bench-cost bench-rows bench-deps
-bench-deps:
-	@AVANET_EXTRA_DEPS="python3-scipy python3-numpy" sh scripts/deps.sh
-
-bench-cost: $(BIN) $(COST_TERMS) bench-deps
+.PHONY: bench-cost bench-rows
+# SciPy and NumPy come with scripts/deps.sh (the tests' references use them too).
+bench-cost: $(BIN) $(COST_TERMS) deps
 	OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/cost.py $(BIN) $(COST_TERMS)
 
-bench-rows: $(BIN) bench-deps
+bench-rows: $(BIN) deps
 	OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/rows.py $(BIN)
 	OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/rows.py $(BIN) --five
 	OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/rows.py $(BIN) --scipy
