@@ -23,6 +23,7 @@
 
 #include "cache.h"
 #include "commands.h"
+#include "dblock.h"
 #include "logline.h"
 #include "serve.h"
 
@@ -198,7 +199,7 @@ static void on_stop_signal(int sig) {
 int av_cmd_serve(int argc, char **argv) {
     av_server s;
     char err[512];
-    int rc = AV_EXIT_INTERNAL, sig = 0;
+    int rc = AV_EXIT_INTERNAL, sig = 0, lock_fd = -1;
     sigset_t set;
 
     char defaults[2][PATH_MAX]; /* s.cfg points into it */
@@ -235,6 +236,12 @@ int av_cmd_serve(int argc, char **argv) {
     sigaction(SIGTERM, &sa, NULL);
     pthread_sigmask(SIG_BLOCK, &set, NULL);
 
+    int locked = av_dblock_take(s.cfg.db_path, &lock_fd, err, sizeof err);
+    if (locked != AV_DBLOCK_OK) {
+        fprintf(stderr, "avanet serve: %s\n", err);
+        rc = locked == AV_DBLOCK_HELD ? AV_EXIT_DB_IN_USE : AV_EXIT_INTERNAL;
+        goto cleanup;
+    }
     s.jobs = av_jobs_start(s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, err, sizeof err);
     if (!s.jobs) {
         fprintf(stderr, "avanet serve: %s\n", err);
@@ -270,9 +277,12 @@ cleanup:
     av_jobs_stop(s.jobs); /* the HTTP side still answers (503) while solves wind down */
     av_server_stop(&s);
     av_jobs_free(s.jobs);
-    av_cache *db = av_cache_thread(s.cfg.db_path);
-    if (db && av_cache_checkpoint(db) != 0 && rc == AV_EXIT_OK) rc = AV_EXIT_INTERNAL;
-    av_cache_thread_release();
+    if (lock_fd >= 0) { /* the store is this daemon's: leave it checkpointed */
+        av_cache *db = av_cache_thread(s.cfg.db_path);
+        if (db && av_cache_checkpoint(db) != 0 && rc == AV_EXIT_OK) rc = AV_EXIT_INTERNAL;
+        av_cache_thread_release();
+        close(lock_fd);
+    }
     free(s.token);
     free(s.examples);
     av_ratelimit_free(s.rate);

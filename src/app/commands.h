@@ -1,7 +1,7 @@
 /*
  * commands.h — the sub-commands of build/avanet (API.md "Command line").
  * Each returns the process exit code: 0 success, 1 unstable scene, 2 bad input,
- * 3 internal or I/O error.
+ * 3 internal or I/O error, 4 (serve) the SQLite file is another daemon's.
  */
 #ifndef AVANET_COMMANDS_H
 #define AVANET_COMMANDS_H
@@ -10,7 +10,13 @@
 
 #include "usage.h"
 
-enum { AV_EXIT_OK = 0, AV_EXIT_UNSTABLE = 1, AV_EXIT_INPUT = 2, AV_EXIT_INTERNAL = 3 };
+enum {
+    AV_EXIT_OK = 0,
+    AV_EXIT_UNSTABLE = 1,
+    AV_EXIT_INPUT = 2,
+    AV_EXIT_INTERNAL = 3,
+    AV_EXIT_DB_IN_USE = 4
+};
 
 int av_cmd_run(int argc, char **argv);
 int av_cmd_validate(int argc, char **argv);

@@ -66,7 +66,8 @@ static void print_all_help(void) {
         printf("  %-10s%s\n", commands[i].help->name, commands[i].help->summary);
     printf("\nexit codes: 0 success; 1 the scene ran but has no equilibrium (status\n"
            "\"unstable\"); 2 bad input or usage (the message names the field or option);\n"
-           "3 internal or I/O error, or a run that ended \"failed\".\n"
+           "3 internal or I/O error, or a run that ended \"failed\"; 4 (serve) another\n"
+           "daemon holds the SQLite file --db.\n"
            "'avanet help COMMAND' prints one command's help; 'man avanet' has them all.\n");
     for (int i = 0; i < N_COMMANDS; i++) {
         putchar('\n');
