@@ -3,6 +3,7 @@
 
 PKGS    := libmicrohttpd libcjson sqlite3 gsl libcrypto
 PKGS    += zlib
+PKGS    += libpq
 BUILD   ?= build
 CC      ?= gcc
 OPT     ?= -O2

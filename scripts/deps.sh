@@ -4,7 +4,8 @@
 set -e
 need="build-essential pkg-config clang-format libmicrohttpd-dev libcjson-dev libsqlite3-dev \
 sqlite3 libgsl-dev libcmocka-dev libssl-dev python3 python3-pytest curl \
-libsuitesparse-dev libopenblas-dev zlib1g-dev"
+libsuitesparse-dev libopenblas-dev zlib1g-dev \
+postgresql libpq-dev"
 [ -n "$AVANET_EXTRA_DEPS" ] && need="$need $AVANET_EXTRA_DEPS"
 missing=""
 for p in $need; do

@@ -330,6 +330,10 @@ static void cancel_job(av_server *s, const av_request *req, av_response *resp) {
         } else if (av_cache_job_move(db, id, AV_JOB_QUEUED, AV_JOB_CANCELLED, 0.0,
                                      "cancelled on request") == 1) {
             status = 200;
+        } else if (av_cache_shared(db) &&
+                   av_cache_job_move(db, id, AV_JOB_RUNNING, AV_JOB_CANCELLED, 0.0,
+                                     "cancelled on request") == 1) {
+            status = 202; /* another daemon runs it: it stops when it next renews its lease */
         }
         av_job_row_free(&row);
         if (av_cache_job_get(db, id, &row) != 1) {
@@ -499,6 +503,9 @@ static void health(av_server *s, const av_request *req, av_response *resp) {
     cJSON_AddNumberToObject(o, "queue_limit", st.queue_limit);
     cJSON_AddNumberToObject(o, "workers", st.workers);
     cJSON_AddNumberToObject(o, "busy", st.busy);
+    av_cache *db = av_cache_thread(s->cfg.db_path);
+    cJSON_AddStringToObject(o, "storage", db ? av_cache_storage(db) : "unavailable");
+    cJSON_AddStringToObject(o, "daemon", av_cache_daemon());
     reply_json(resp, stopping ? 503 : 200, o);
     if (stopping) resp->retry_after_s = AV_RETRY_STOPPING_S;
 }
@@ -528,6 +535,8 @@ static void metrics(av_server *s, const av_request *req, av_response *resp) {
     m.uptime_s = av_mono_s() - s->started_s;
     m.start_time_s = s->started_wall_s;
     m.version = AV_VERSION;
+    m.storage = av_cache_storage(db);
+    m.daemon = av_cache_daemon();
     char *text = av_metrics_format(&m);
     if (!text)
         av_api_error(resp, 500, "internal", "", "out of memory");

@@ -1,5 +1,6 @@
 /*
- * cache.c — SQLite store of jobs and results (see cache.h).
+ * cache.c — SQLite store of jobs and results (see cache.h), one daemon per file (the
+ * daemon holds an exclusive lock on it, dblock.h). Behind av_store_sqlite (store.h).
  *
  * Schema changes are migrations: migrations[i] takes user_version i to i + 1, all pending
  * ones run inside one BEGIN IMMEDIATE transaction so that two processes opening a fresh
@@ -11,6 +12,7 @@
  * end a job in (done or failed) and that job's message.
  */
 #include "cache.h"
+#include "store.h"
 
 #include <pthread.h>
 #include <sqlite3.h>
@@ -28,7 +30,7 @@ const char *av_job_state_name(av_job_state s) {
     return (unsigned)s < AV_JOB_NSTATES ? state_names[s] : "failed";
 }
 
-static av_job_state state_from_name(const char *s) {
+av_job_state av_job_state_parse(const char *s) {
     for (int i = 0; i < AV_JOB_NSTATES; i++)
         if (s && strcmp(s, state_names[i]) == 0) return (av_job_state)i;
     return AV_JOB_FAILED;
@@ -139,10 +141,15 @@ static const char *const statements[ST_COUNT] = {
                 " (SELECT page_size FROM pragma_page_size())",
 };
 
-struct av_cache {
+typedef struct sq_cache {
+    av_cache base;
     sqlite3 *db;
     sqlite3_stmt *st[ST_COUNT];
-};
+} sq_cache;
+
+static sq_cache *sq(av_cache *c) {
+    return (sq_cache *)c;
+}
 
 static double now_s(void) {
     struct timespec ts;
@@ -151,13 +158,13 @@ static double now_s(void) {
 }
 
 static int fail(av_cache *c, const char *what) {
-    fprintf(stderr, "avanet serve: sqlite: %s: %s\n", what, sqlite3_errmsg(c->db));
+    fprintf(stderr, "avanet serve: sqlite: %s: %s\n", what, sqlite3_errmsg(sq(c)->db));
     return -1;
 }
 
 /* Reset a statement after use so it holds no read lock between calls. */
 static sqlite3_stmt *stmt(av_cache *c, int i) {
-    sqlite3_stmt *s = c->st[i];
+    sqlite3_stmt *s = sq(c)->st[i];
     sqlite3_reset(s);
     sqlite3_clear_bindings(s);
     return s;
@@ -185,7 +192,7 @@ static int begin(av_cache *c) {
 /* Commit when ok (rolling back if that fails), else roll back. Returns 0 when committed. */
 static int finish(av_cache *c, int ok) {
     int rc = ok ? exec_simple(c, ST_COMMIT) : -1;
-    if (rc != 0 && !sqlite3_get_autocommit(c->db)) exec_simple(c, ST_ROLLBACK);
+    if (rc != 0 && !sqlite3_get_autocommit(sq(c)->db)) exec_simple(c, ST_ROLLBACK);
     pthread_mutex_unlock(&write_lock);
     return rc;
 }
@@ -231,83 +238,57 @@ cleanup:
     return rc;
 }
 
-av_cache *av_cache_open(const char *path, char *err, int errlen) {
-    av_cache *c = calloc(1, sizeof *c);
+static void sq_close(av_cache *c);
+
+static av_cache *sq_open(const char *path, char *err, int errlen) {
+    av_cache *c = calloc(1, sizeof(sq_cache));
     char *msg = NULL;
     err[0] = '\0';
     if (!c) {
         snprintf(err, (size_t)errlen, "out of memory");
         return NULL;
     }
+    c->ops = &av_store_sqlite;
     int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
-    if (sqlite3_open_v2(path, &c->db, flags, NULL) != SQLITE_OK) goto fail;
-    sqlite3_busy_timeout(c->db, 5000);
+    if (sqlite3_open_v2(path, &sq(c)->db, flags, NULL) != SQLITE_OK) goto fail;
+    sqlite3_busy_timeout(sq(c)->db, 5000);
     /* Debian builds default WAL to synchronous=FULL; NORMAL keeps a commit durable against
      * a process crash, which is what a restart needs. */
-    if (sqlite3_exec(c->db,
+    if (sqlite3_exec(sq(c)->db,
                      "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
                      " PRAGMA foreign_keys=ON;",
                      NULL, NULL, &msg) != SQLITE_OK)
         goto fail;
-    if (migrate(c->db, err, errlen) != 0) goto fail;
-    if (av_sweep_store_schema(c->db, err, errlen) != 0) goto fail;
+    if (migrate(sq(c)->db, err, errlen) != 0) goto fail;
+    if (av_sweep_store_schema(sq(c)->db, err, errlen) != 0) goto fail;
     for (int i = 0; i < ST_COUNT; i++)
-        if (sqlite3_prepare_v3(c->db, statements[i], -1, SQLITE_PREPARE_PERSISTENT, &c->st[i],
-                               NULL) != SQLITE_OK)
+        if (sqlite3_prepare_v3(sq(c)->db, statements[i], -1, SQLITE_PREPARE_PERSISTENT,
+                               &sq(c)->st[i], NULL) != SQLITE_OK)
             goto fail;
     return c;
 fail:
-    if (!err[0]) snprintf(err, (size_t)errlen, "%s: %s", path, msg ? msg : sqlite3_errmsg(c->db));
+    if (!err[0])
+        snprintf(err, (size_t)errlen, "%s: %s", path, msg ? msg : sqlite3_errmsg(sq(c)->db));
     sqlite3_free(msg);
-    av_cache_close(c);
+    sq_close(c);
     return NULL;
 }
 
-void av_cache_close(av_cache *c) {
+static void sq_close(av_cache *c) {
     if (!c) return;
     for (int i = 0; i < ST_COUNT; i++)
-        sqlite3_finalize(c->st[i]);
-    sqlite3_close(c->db);
+        sqlite3_finalize(sq(c)->st[i]);
+    sqlite3_close(sq(c)->db);
     free(c);
 }
 
-int av_cache_checkpoint(av_cache *c) {
+static int sq_checkpoint(av_cache *c) {
     char *msg = NULL;
-    int rc =
-        sqlite3_exec(c->db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA optimize;", NULL, NULL, &msg);
+    int rc = sqlite3_exec(sq(c)->db, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA optimize;", NULL,
+                          NULL, &msg);
     if (rc != SQLITE_OK) fprintf(stderr, "avanet serve: sqlite: checkpoint: %s\n", msg);
     sqlite3_free(msg);
     return rc == SQLITE_OK ? 0 : -1;
-}
-
-static pthread_key_t thread_key;
-static pthread_once_t thread_once = PTHREAD_ONCE_INIT;
-
-static void thread_close(void *p) {
-    av_cache_close(p);
-}
-static void thread_key_make(void) {
-    pthread_key_create(&thread_key, thread_close);
-}
-
-av_cache *av_cache_thread(const char *path) {
-    pthread_once(&thread_once, thread_key_make);
-    av_cache *c = pthread_getspecific(thread_key);
-    if (c) return c;
-    char err[512];
-    c = av_cache_open(path, err, sizeof err);
-    if (!c) {
-        fprintf(stderr, "avanet serve: %s\n", err);
-        return NULL;
-    }
-    pthread_setspecific(thread_key, c);
-    return c;
-}
-
-void av_cache_thread_release(void) {
-    pthread_once(&thread_once, thread_key_make);
-    av_cache_close(pthread_getspecific(thread_key));
-    pthread_setspecific(thread_key, NULL);
 }
 
 static char *column_dup(sqlite3_stmt *s, int col) {
@@ -329,7 +310,7 @@ static int one_text(av_cache *c, sqlite3_stmt *s, const char *what, char **out) 
     return found;
 }
 
-int av_cache_result_get(av_cache *c, const char *key, char **json) {
+static int sq_result_get(av_cache *c, const char *key, char **json) {
     sqlite3_stmt *s = stmt(c, ST_RESULT_GET);
     sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
     return one_text(c, s, "result get", json);
@@ -341,17 +322,17 @@ static int write_one(av_cache *c, sqlite3_stmt *s, const char *what) {
     int rc = sqlite3_step(s);
     sqlite3_reset(s);
     if (rc != SQLITE_DONE) fail(c, what);
-    int changed = sqlite3_changes(c->db);
+    int changed = sqlite3_changes(sq(c)->db);
     return finish(c, rc == SQLITE_DONE) == 0 ? changed : -1;
 }
 
-int av_cache_result_state(av_cache *c, const char *key, av_job_state *state, char **message) {
+static int sq_result_state(av_cache *c, const char *key, av_job_state *state, char **message) {
     sqlite3_stmt *s = stmt(c, ST_RESULT_STATE);
     sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
     int rc = sqlite3_step(s), found = 0;
     *message = NULL;
     if (rc == SQLITE_ROW) {
-        *state = state_from_name((const char *)sqlite3_column_text(s, 0));
+        *state = av_job_state_parse((const char *)sqlite3_column_text(s, 0));
         *message = column_dup(s, 1);
         found = *message ? 1 : -1;
     } else if (rc != SQLITE_DONE) {
@@ -368,7 +349,7 @@ static int step_done(av_cache *c, sqlite3_stmt *s, const char *what) {
     return rc == SQLITE_DONE ? 0 : fail(c, what);
 }
 
-int av_cache_job_insert(av_cache *c, const av_job_new *job, int64_t *id) {
+static int sq_job_insert(av_cache *c, const av_job_new *job, int64_t *id) {
     int finished = job->state == AV_JOB_DONE || job->state == AV_JOB_FAILED;
     if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_DESIGN_PUT);
@@ -388,11 +369,11 @@ int av_cache_job_insert(av_cache *c, const av_job_new *job, int64_t *id) {
     sqlite3_bind_text(s, 7, job->message ? job->message : "", -1, SQLITE_STATIC);
     sqlite3_bind_double(s, 8, now_s());
     if (write_one(c, s, "job insert") < 0) return -1;
-    *id = sqlite3_last_insert_rowid(c->db);
+    *id = sqlite3_last_insert_rowid(sq(c)->db);
     return 0;
 }
 
-int av_cache_job_delete(av_cache *c, int64_t id) {
+static int sq_job_delete(av_cache *c, int64_t id) {
     if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_JOB_DELETE);
     sqlite3_bind_int64(s, 1, id);
@@ -408,7 +389,7 @@ void av_job_row_free(av_job_row *r) {
 static void read_row(sqlite3_stmt *s, av_job_row *r) {
     memset(r, 0, sizeof *r);
     r->id = sqlite3_column_int64(s, 0);
-    r->state = state_from_name((const char *)sqlite3_column_text(s, 1));
+    r->state = av_job_state_parse((const char *)sqlite3_column_text(s, 1));
     r->progress = sqlite3_column_double(s, 2);
     r->eta_s = r->state == AV_JOB_DONE ? 0.0 : -1.0;
     r->cached = sqlite3_column_int(s, 3);
@@ -421,7 +402,7 @@ static void read_row(sqlite3_stmt *s, av_job_row *r) {
     r->has_result = sqlite3_column_int(s, 9);
 }
 
-int av_cache_job_get(av_cache *c, int64_t id, av_job_row *row) {
+static int sq_job_get(av_cache *c, int64_t id, av_job_row *row) {
     sqlite3_stmt *s = stmt(c, ST_JOB_GET);
     sqlite3_bind_int64(s, 1, id);
     int rc = sqlite3_step(s), out = 0;
@@ -436,14 +417,14 @@ int av_cache_job_get(av_cache *c, int64_t id, av_job_row *row) {
     return out;
 }
 
-int av_cache_job_design(av_cache *c, int64_t id, char **design) {
+static int sq_job_design(av_cache *c, int64_t id, char **design) {
     sqlite3_stmt *s = stmt(c, ST_JOB_DESIGN);
     sqlite3_bind_int64(s, 1, id);
     return one_text(c, s, "job design", design);
 }
 
-int av_cache_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state to, double progress,
-                      const char *message) {
+static int sq_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state to, double progress,
+                       const char *message) {
     if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_JOB_MOVE);
     sqlite3_bind_int64(s, 1, id);
@@ -456,7 +437,7 @@ int av_cache_job_move(av_cache *c, int64_t id, av_job_state from, av_job_state t
     return changed < 0 ? -1 : changed > 0;
 }
 
-int av_cache_job_finish(av_cache *c, int64_t id, const av_result_new *r) {
+static int sq_job_finish(av_cache *c, int64_t id, const av_result_new *r) {
     int ok = 0;
     double t = now_s();
     const char *st = av_job_state_name(r->state == AV_JOB_DONE ? AV_JOB_DONE : AV_JOB_FAILED);
@@ -482,7 +463,7 @@ int av_cache_job_finish(av_cache *c, int64_t id, const av_result_new *r) {
     return finish(c, ok);
 }
 
-int av_cache_prune(av_cache *c, int keep_jobs, double max_age_s, int64_t *removed) {
+static int sq_prune(av_cache *c, int keep_jobs, double max_age_s, int64_t *removed) {
     double before = now_s() - max_age_s;
     int ok = 0;
     *removed = 0;
@@ -491,7 +472,7 @@ int av_cache_prune(av_cache *c, int keep_jobs, double max_age_s, int64_t *remove
     sqlite3_bind_int(s, 1, keep_jobs);
     sqlite3_bind_double(s, 2, before);
     if (step_done(c, s, "prune jobs") == 0) {
-        *removed = sqlite3_changes(c->db);
+        *removed = sqlite3_changes(sq(c)->db);
         s = stmt(c, ST_PRUNE_RESULTS);
         sqlite3_bind_double(s, 1, before);
         ok = step_done(c, stmt(c, ST_PRUNE_DESIGNS), "prune designs") == 0 &&
@@ -500,7 +481,7 @@ int av_cache_prune(av_cache *c, int keep_jobs, double max_age_s, int64_t *remove
     return finish(c, ok);
 }
 
-int av_cache_size(av_cache *c, int64_t *bytes) {
+static int sq_size(av_cache *c, int64_t *bytes) {
     sqlite3_stmt *s = stmt(c, ST_SIZE);
     int rc = sqlite3_step(s);
     if (rc == SQLITE_ROW) *bytes = sqlite3_column_int64(s, 0) * sqlite3_column_int64(s, 1);
@@ -508,8 +489,8 @@ int av_cache_size(av_cache *c, int64_t *bytes) {
     return rc == SQLITE_ROW ? 0 : fail(c, "size");
 }
 
-int av_cache_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_job_row *row),
-                         void *ctx) {
+static int sq_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_job_row *row),
+                          void *ctx) {
     sqlite3_stmt *s = stmt(c, ST_JOBS_RECENT);
     sqlite3_bind_int(s, 1, limit);
     int rc;
@@ -523,7 +504,7 @@ int av_cache_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av_
     return rc == SQLITE_DONE ? 0 : fail(c, "jobs recent");
 }
 
-int av_cache_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx) {
+static int sq_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx) {
     if (begin(c) != 0) return -1;
     sqlite3_stmt *s = stmt(c, ST_REQUEUE);
     sqlite3_bind_double(s, 1, now_s());
@@ -536,13 +517,13 @@ int av_cache_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx) 
     return rc == SQLITE_DONE ? 0 : fail(c, "queued jobs");
 }
 
-int av_cache_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]) {
+static int sq_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]) {
     for (int i = 0; i < AV_JOB_NSTATES; i++)
         counts[i] = 0;
     sqlite3_stmt *s = stmt(c, ST_COUNTS);
     int rc;
     while ((rc = sqlite3_step(s)) == SQLITE_ROW)
-        counts[state_from_name((const char *)sqlite3_column_text(s, 0))] +=
+        counts[av_job_state_parse((const char *)sqlite3_column_text(s, 0))] +=
             sqlite3_column_int64(s, 1);
     sqlite3_reset(s);
     return rc == SQLITE_DONE ? 0 : fail(c, "counts");
@@ -550,8 +531,28 @@ int av_cache_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]) {
 
 /* ---- for the parameter studies' tables (sweep_store.h) ---------------------------------- */
 
+const av_store_ops av_store_sqlite = {
+    .name = "sqlite",
+    .open = sq_open,
+    .close = sq_close,
+    .checkpoint = sq_checkpoint,
+    .result_get = sq_result_get,
+    .result_state = sq_result_state,
+    .job_insert = sq_job_insert,
+    .job_delete = sq_job_delete,
+    .job_get = sq_job_get,
+    .job_design = sq_job_design,
+    .job_move = sq_job_move,
+    .job_finish = sq_job_finish,
+    .prune = sq_prune,
+    .size = sq_size,
+    .jobs_recent = sq_jobs_recent,
+    .requeue = sq_requeue,
+    .counts = sq_counts,
+};
+
 struct sqlite3 *av_cache_sqlite(av_cache *c) {
-    return c->db;
+    return c->ops == &av_store_sqlite ? sq(c)->db : NULL;
 }
 
 int av_cache_begin(av_cache *c) {

@@ -2,13 +2,15 @@
  * cache.h — the service's store: jobs, the designs they run and the results they produced,
  * keyed by the design key (SHA-256 of the canonical design + solver version, design.h
  * av_design_key). Each design and each result is held once by key; job rows name the key.
- * This header is the whole interface of the store: its implementation here is SQLite
- * (cache.c); another (a server database) implements the same functions.
+ * This header is the whole interface of the store, with two implementations behind it
+ * (store.h): SQLite (cache.c; a FILE, one daemon) and PostgreSQL (store_pg.c; a
+ * postgresql:// or postgres:// libpq URI, any number of daemons). docs/storage.md has both
+ * schemas.
  *
- * One av_cache per thread (SQLite connections are opened NOMUTEX and never shared);
- * av_cache_thread() hands each thread its own, opened on first use and closed when the
- * thread exits. Every connection runs WAL, synchronous=NORMAL, foreign keys and a 5 s
- * busy timeout; writes take BEGIN IMMEDIATE; statements are prepared once per connection.
+ * One av_cache per thread (connections are never shared); av_cache_thread() hands each
+ * thread its own, opened on first use and closed when the thread exits. SQLite connections
+ * run WAL, synchronous=NORMAL, foreign keys and a 5 s busy timeout; writes take BEGIN
+ * IMMEDIATE; statements are prepared once per connection.
  * Functions return 0 on success and -1 on a database error (logged on stderr).
  */
 #ifndef AVANET_CACHE_H
@@ -28,6 +30,8 @@ typedef enum {
 
 /** "queued", "running", …; static strings. */
 const char *av_job_state_name(av_job_state s);
+/** The state a name names; AV_JOB_FAILED for anything else. */
+av_job_state av_job_state_parse(const char *s);
 
 /** The schema version this build writes (PRAGMA user_version). */
 #define AV_CACHE_SCHEMA 2
@@ -50,13 +54,24 @@ typedef struct av_job_row {
 
 void av_job_row_free(av_job_row *r);
 
+/** Whether where names a PostgreSQL database (a postgresql:// or postgres:// URI). */
+int av_cache_is_pg(const char *where);
+
 /**
- * Open (creating and migrating if needed) the database at path for the calling thread.
- * Returns NULL on failure with a message in err.
+ * Open (creating and migrating if needed) the database where (a SQLite file or a
+ * PostgreSQL URI) for the calling thread. Returns NULL on failure with a message in err.
  */
 av_cache *av_cache_open(const char *path, char *err, int errlen);
 /** Finalize the statements and close. NULL is a no-op. */
 void av_cache_close(av_cache *c);
+/** "sqlite" or "postgresql". */
+const char *av_cache_storage(const av_cache *c);
+/**
+ * Whether several daemons share the store: then workers take work with av_cache_claim()
+ * rather than from their own daemon's queue, and a job running elsewhere is cancelled by
+ * moving its row (its daemon sees it when it renews the lease).
+ */
+int av_cache_shared(const av_cache *c);
 /** PRAGMA wal_checkpoint(TRUNCATE) and PRAGMA optimize, for a clean shutdown. */
 int av_cache_checkpoint(av_cache *c);
 
@@ -113,7 +128,8 @@ typedef struct av_result_new {
 
 /**
  * A solve finished: store r under its key (replacing an older one) and move job id to
- * r->state with r->message, in one transaction.
+ * r->state with r->message, in one transaction. A shared store moves the job only while it
+ * is still running (not cancelled meanwhile from another daemon).
  */
 int av_cache_job_finish(av_cache *c, int64_t id, const av_result_new *r);
 /**
@@ -135,9 +151,42 @@ int av_cache_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx);
 /** Number of jobs in each state into counts[AV_JOB_NSTATES]. */
 int av_cache_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]);
 
+/* ---- shared stores only (av_cache_shared()) ---------------------------------------------- */
+
+/**
+ * Claim the oldest job that is queued, or running under a lease that expired (its daemon
+ * died), whose key no other job is running: it becomes "running", owned by owner until
+ * lease_s from now (the database server's clock). Jobs whose key has a reusable result by
+ * then are ended from it on the way (solved once in the cluster). Returns 1 with *id, 0
+ * when there is nothing to claim, -1 on error.
+ */
+int av_cache_claim(av_cache *c, const char *owner, double lease_s, int64_t *id);
+/**
+ * Extend owner's lease on running job id to lease_s from now and store its progress and
+ * ETA (read by every daemon). Returns 1, 0 when the job is no longer running under owner
+ * (cancelled, or taken over after the lease expired): the solve should stop; -1 on error.
+ */
+int av_cache_renew(av_cache *c, int64_t id, const char *owner, double lease_s, double progress,
+                   double eta_s);
+/**
+ * Wait up to timeout_s for a job to be queued anywhere in the cluster (LISTEN/NOTIFY on
+ * this connection, which should serve nothing else). Returns 1 when told, 0 on timeout, -1
+ * when the connection failed.
+ */
+int av_cache_wait(av_cache *c, double timeout_s);
+
+/**
+ * This daemon's identity in a cluster, "HOST:PID:START" (START: Unix seconds it first asked),
+ * the owner of the leases it takes. A static string.
+ */
+const char *av_cache_daemon(void);
+
 /* ---- for the parameter studies' tables (sweep_store.h) ---------------------------------- */
 
-/** The connection itself, for a module that keeps tables of its own (never closed by it). */
+/**
+ * The SQLite connection itself, for a module that keeps tables of its own (never closed by
+ * it); NULL for another store (the parameter studies are SQLite-only, docs/storage.md).
+ */
 struct sqlite3 *av_cache_sqlite(av_cache *c);
 /**
  * Begin a write transaction (BEGIN IMMEDIATE, queued behind this process's other writers)

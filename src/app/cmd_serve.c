@@ -35,8 +35,10 @@ const av_command_help av_help_serve = {
     .synopsis = "[OPTION]...",
     .summary = "Serve the design API (API.md \"HTTP\") and the web page over HTTP",
     .description =
-        "Jobs and results live in the SQLite file --db; a design solved before is answered\n"
-        "from it. SIGINT or SIGTERM stops the service in order (running solves go back to\n"
+        "Jobs and results live in the SQLite file --db (one daemon per file), or in a\n"
+        "PostgreSQL database that any number of daemons share (--db postgresql://...,\n"
+        "docs/storage.md); a design solved before is answered from it. SIGINT or SIGTERM stops the "
+        "service in order (running solves go back to\n"
         "\"queued\" and resume at the next start). The page and the examples are looked for\n"
         "in ../share/avanet/ beside the binary (an installed avanet), else in ./web and\n"
         "./cases (the source tree).\n",
@@ -44,7 +46,8 @@ const av_command_help av_help_serve = {
         (const av_option[]){
             {"--listen", "ADDR", "IPv4 or IPv6 address to bind (default 127.0.0.1)"},
             {"--port", "N", "TCP port, 0 for any free one (default 8080)"},
-            {"--db", "FILE", "SQLite database of jobs and results (default avanet.db)"},
+            {"--db", "DB", "SQLite file or postgresql:// URI of the jobs (default avanet.db)"},
+            {"--lease-s", "S", "PostgreSQL: a claimed job's lease, 1 to 3600 s (default 30)"},
             {"--web", "DIR", "static files of the page at / (default: see above)"},
             {"--cases", "DIR", "example designs for /api/v1/examples (default: see above)"},
             {"--workers", "N", "solver threads, 1 to 256 (default: the number of cores)"},
@@ -114,6 +117,7 @@ static int parse_args(int argc, char **argv, av_serve_config *c, char defaults[2
         .listen = "127.0.0.1",
         .port = 8080,
         .db_path = "avanet.db",
+        .lease_s = 30,
         .web_dir = default_dir("web", defaults[0], PATH_MAX),
         .cases_dir = default_dir("cases", defaults[1], PATH_MAX),
         .workers = cores > 0 ? (int)cores : 1,
@@ -162,6 +166,8 @@ static int parse_args(int argc, char **argv, av_serve_config *c, char defaults[2
             bad = parse_real(v, 0, 36500, &c->keep_days) || c->keep_days == 0;
         else if (strcmp(a, "--max-db-mb") == 0) /* 0: no limit */
             bad = parse_real(v, 0, 1e9, &c->max_db_mb);
+        else if (strcmp(a, "--lease-s") == 0)
+            bad = parse_real(v, 1, 3600, &c->lease_s);
         else if (strcmp(a, "--rate-per-min") == 0)
             bad = parse_real(v, 0, 1e9, &c->rate_per_min) || c->rate_per_min == 0;
         else
@@ -199,13 +205,14 @@ static void on_stop_signal(int sig) {
 int av_cmd_serve(int argc, char **argv) {
     av_server s;
     char err[512];
-    int rc = AV_EXIT_INTERNAL, sig = 0, lock_fd = -1;
+    int rc = AV_EXIT_INTERNAL, sig = 0, lock_fd = -1, pg = 0;
     sigset_t set;
 
     char defaults[2][PATH_MAX]; /* s.cfg points into it */
 
     memset(&s, 0, sizeof s);
     if (parse_args(argc, argv, &s.cfg, defaults) != 0) return AV_EXIT_INPUT;
+    pg = av_cache_is_pg(s.cfg.db_path);
     if (s.cfg.token_file && !(s.token = read_token(s.cfg.token_file)))
         return av_usage_error(&av_help_serve, "--token-file %s: missing or empty",
                               s.cfg.token_file);
@@ -236,13 +243,14 @@ int av_cmd_serve(int argc, char **argv) {
     sigaction(SIGTERM, &sa, NULL);
     pthread_sigmask(SIG_BLOCK, &set, NULL);
 
-    int locked = av_dblock_take(s.cfg.db_path, &lock_fd, err, sizeof err);
+    int locked = pg ? AV_DBLOCK_OK : av_dblock_take(s.cfg.db_path, &lock_fd, err, sizeof err);
     if (locked != AV_DBLOCK_OK) {
         fprintf(stderr, "avanet serve: %s\n", err);
         rc = locked == AV_DBLOCK_HELD ? AV_EXIT_DB_IN_USE : AV_EXIT_INTERNAL;
         goto cleanup;
     }
-    s.jobs = av_jobs_start(s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, err, sizeof err);
+    s.jobs = av_jobs_start(s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, s.cfg.lease_s, err,
+                           sizeof err);
     if (!s.jobs) {
         fprintf(stderr, "avanet serve: %s\n", err);
         goto cleanup;
@@ -260,8 +268,11 @@ int av_cmd_serve(int argc, char **argv) {
     fprintf(
         stderr,
         "avanet serve: listening on http://%s:%d (db %s, %d workers, queue %d, budget %g s%s)\n",
-        s.cfg.listen, s.cfg.port, s.cfg.db_path, s.cfg.workers, s.cfg.queue_limit, s.cfg.budget_s,
-        s.token ? ", token required" : "");
+        s.cfg.listen, s.cfg.port, pg ? "postgresql" : s.cfg.db_path, s.cfg.workers,
+        s.cfg.queue_limit, s.cfg.budget_s, s.token ? ", token required" : "");
+    if (pg) /* the URI is not printed: it may hold a password */
+        fprintf(stderr, "avanet serve: daemon %s, leases of %g s\n", av_cache_daemon(),
+                s.cfg.lease_s);
     pthread_sigmask(SIG_UNBLOCK, &set, NULL);
     unsigned char got = 0;
     ssize_t n;
@@ -277,11 +288,11 @@ cleanup:
     av_jobs_stop(s.jobs); /* the HTTP side still answers (503) while solves wind down */
     av_server_stop(&s);
     av_jobs_free(s.jobs);
-    if (lock_fd >= 0) { /* the store is this daemon's: leave it checkpointed */
+    if (lock_fd >= 0 || pg) { /* leave the store checkpointed */
         av_cache *db = av_cache_thread(s.cfg.db_path);
         if (db && av_cache_checkpoint(db) != 0 && rc == AV_EXIT_OK) rc = AV_EXIT_INTERNAL;
         av_cache_thread_release();
-        close(lock_fd);
+        if (lock_fd >= 0) close(lock_fd);
     }
     free(s.token);
     free(s.examples);

@@ -33,10 +33,14 @@ typedef struct av_jobs_stats {
 /**
  * Start workers threads over the database at db_path (each opens its own connection) with
  * room for queue_limit waiting jobs. First moves jobs left "running" by an earlier process
- * back to "queued" and queues every queued job, oldest first. Returns NULL with a message
- * in err on failure. The pool is the caller's to stop with av_jobs_stop().
+ * back to "queued" and queues every queued job, oldest first. Over a shared store (cache.h
+ * av_cache_shared) the workers claim jobs from it instead, under leases of lease_s that
+ * they renew every lease_s / 3 of solving, and queue_limit counts the cluster's queued jobs.
+ * Returns NULL with a message in err on failure. The pool is the caller's to stop with
+ * av_jobs_stop().
  */
-av_jobs *av_jobs_start(const char *db_path, int workers, int queue_limit, char *err, int errlen);
+av_jobs *av_jobs_start(const char *db_path, int workers, int queue_limit, double lease_s, char *err,
+                       int errlen);
 
 /**
  * Queue job id (already in the database as "queued"). Returns AV_SUBMIT_OK, AV_SUBMIT_FULL

@@ -97,6 +97,12 @@ char *av_metrics_format(const av_metrics *m) {
     put(&b, "process_start_time_seconds %.3f\n", m->start_time_s);
     head(&b, "avanet_build_info", "gauge", "Always 1; the labels name the build.");
     put(&b, "avanet_build_info{version=\"%s\"} 1\n", m->version ? m->version : "");
+    if (m->storage) {
+        head(&b, "avanet_storage_info", "gauge",
+             "Always 1; the labels name the store and this daemon's identity in it.");
+        put(&b, "avanet_storage_info{storage=\"%s\",daemon=\"%s\"} 1\n", m->storage,
+            m->daemon ? m->daemon : "");
+    }
     if (b.failed) {
         free(b.p);
         return NULL;

@@ -39,6 +39,8 @@ typedef struct av_metrics {
     double uptime_s;
     double start_time_s; /**< Unix time the process started */
     const char *version; /**< the build's version (AV_VERSION) */
+    const char *storage; /**< "sqlite" | "postgresql"; NULL: not said */
+    const char *daemon;  /**< the daemon's identity in a cluster (cache.h av_cache_daemon) */
 } av_metrics;
 
 /** The exposition text (the caller frees it), or NULL when memory ran out. */

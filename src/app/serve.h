@@ -31,7 +31,8 @@
 typedef struct av_serve_config {
     const char *listen;     /**< address to bind, default 127.0.0.1 */
     int port;               /**< 0: any free port (printed at start) */
-    const char *db_path;    /**< SQLite file */
+    const char *db_path;    /**< SQLite file, or a PostgreSQL URI (cache.h) */
+    double lease_s;         /**< PostgreSQL: the lease on a job a worker claims, s */
     const char *web_dir;    /**< static files; NULL or missing: none served */
     const char *cases_dir;  /**< example designs for GET /api/v1/examples */
     const char *token_file; /**< NULL: no authentication */

@@ -25,9 +25,18 @@
 #include "cache.h"
 #include "sweep_store.h"
 
+/* The store, when it keeps parameter studies (SQLite only, docs/storage.md); else answers
+ * 500 or 501 and returns NULL. */
 static av_cache *db_of(av_server *s, av_response *resp) {
     av_cache *db = av_cache_thread(s->cfg.db_path);
-    if (!db) av_api_error(resp, 500, "internal", "", "the database cannot be opened");
+    if (!db) {
+        av_api_error(resp, 500, "internal", "", "the database cannot be opened");
+    } else if (!av_cache_sqlite(db)) {
+        av_api_error(resp, 501, "not_implemented", "",
+                     "parameter studies need the SQLite store; this daemon uses %s",
+                     av_cache_storage(db));
+        db = NULL;
+    }
     return db;
 }
 

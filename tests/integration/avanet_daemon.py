@@ -80,7 +80,9 @@ class Response:
 class Daemon:
     def __init__(self, tmp_path, *args, db=None, web=None, cases=None):
         self.tmp = Path(tmp_path)
-        self.db = Path(db) if db else self.tmp / "avanet.db"
+        # A file, or a PostgreSQL URI (kept as text).
+        self.db = db if isinstance(db, str) and "://" in db else (
+            Path(db) if db else self.tmp / "avanet.db")
         self.web = web
         self.cases = cases if cases is not None else REPO / "cases"
         self.args = list(args)

@@ -1,4 +1,5 @@
-"""Fixtures: a running daemon per test, stopped (SIGTERM) at the end, which must exit 0."""
+"""Fixtures: a running daemon per test, stopped (SIGTERM) at the end, which must exit 0; a
+PostgreSQL server of the tests' own (pg_server.py) for the tests of a shared store."""
 import sys
 from pathlib import Path
 
@@ -7,6 +8,25 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from avanet_daemon import Daemon  # noqa: E402
+from pg_server import PgServer, pg_bin_dir  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def pg_server():
+    """One PostgreSQL server for the session, started on first use and stopped at the end."""
+    bin_dir = pg_bin_dir()
+    if not bin_dir:
+        pytest.skip("PostgreSQL server binaries (initdb, pg_ctl) not found: "
+                    "install the Debian package postgresql (scripts/deps.sh)")
+    server = PgServer(bin_dir).start()
+    yield server
+    server.stop()
+
+
+@pytest.fixture
+def pg_url(pg_server):
+    """The libpq URI of a fresh database on the session's server."""
+    return pg_server.new_database()
 
 
 @pytest.fixture
