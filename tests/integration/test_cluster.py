@@ -1,0 +1,94 @@
+"""Several daemons share one PostgreSQL database (docs/storage.md), on a real server of the
+tests' own (conftest.py pg_server): a job submitted to one is solved once and seen alike
+from all; one design submitted to two daemons at once is solved once; a daemon killed with
+-9 mid-solve has its job finished by another once its lease expires; a cancel sent to one
+daemon stops the solve another runs. Skipped only when PostgreSQL is not installed."""
+import time
+
+from avanet_daemon import JOB_WAIT_S, load_design, variant, without_wall_time
+
+LEASE = ["--lease-s", "2"]
+
+
+def solves(d):
+    return d.metric("avanet_solve_seconds_count")
+
+
+def medium_design(name):
+    """Seconds of solving (60 times the two-span net's duration): long enough to be seen
+    running, killed and taken over, short enough to finish within a test."""
+    net = load_design("two_span")
+    d = variant(net, duration_s=net["simulation"]["duration_s"] * 60, name=name)
+    d["simulation"]["accuracy"] = "standard"
+    return d
+
+
+def wait_for(predicate, what, wait_s=JOB_WAIT_S):
+    deadline = time.monotonic() + wait_s
+    while not predicate():
+        assert time.monotonic() < deadline, what
+        time.sleep(0.05)
+
+
+def test_two_daemons_one_database_solve_once_seen_alike(serve, pg_url):
+    a = serve("--workers", "1", db=pg_url)
+    b = serve("--workers", "1", db=pg_url)
+    ha, hb = a.get("/api/v1/health").json(), b.get("/api/v1/health").json()
+    assert ha["storage"] == hb["storage"] == "postgresql"
+    assert ha["daemon"] != hb["daemon"]
+    assert f'storage="postgresql",daemon="{ha["daemon"]}"' in a.get("/metrics").body.decode()
+
+    r = a.submit(load_design())
+    assert r.status == 202, r.body
+    job = r.json()["job"]
+    assert b.wait(job)["status"] == "done"  # seen from the daemon that was not asked
+    ra, rb = a.get(f"/api/v1/jobs/{job}/result"), b.get(f"/api/v1/jobs/{job}/result")
+    assert ra.status == rb.status == 200 and ra.body == rb.body
+    again = b.submit(load_design())
+    assert again.status == 200 and again.json()["cached"] is True
+
+    # One new design at both daemons while it is being solved: two jobs, one solve.
+    fresh = medium_design("both at once")
+    ra = a.submit(fresh)
+    a.wait(ra.json()["job"], states=("running",))
+    rb = b.submit(fresh)
+    assert ra.status == rb.status == 202, rb.body  # neither answered from the cache
+    ja, jb = ra.json()["job"], rb.json()["job"]
+    done_a, done_b = a.wait(ja), a.wait(jb)
+    assert done_a["status"] == done_b["status"] == "done"
+    assert done_a["cached"] is False and done_b["cached"] is True  # ended at its claim
+    assert solves(a) + solves(b) == 2  # the column, and the fresh design once
+    assert without_wall_time(a.get(f"/api/v1/jobs/{ja}/result").json()) == \
+        without_wall_time(b.get(f"/api/v1/jobs/{jb}/result").json())
+
+
+def test_killed_daemon_job_taken_over_after_lease(serve, pg_url):
+    a = serve("--workers", "1", *LEASE, db=pg_url)
+    job = a.submit(medium_design("taken over")).json()["job"]
+    a.wait(job, states=("running",))
+    b = serve("--workers", "1", *LEASE, db=pg_url)
+    # Progress is stored in the row at each lease renewal: the other daemon sees it move.
+    wait_for(lambda: b.job(job)["progress"] > 0, "no progress seen from the other daemon")
+    a.kill()
+    end = b.wait(job)
+    assert end["status"] == "done", end
+    assert f"job {job} started" in b.log_text()
+    assert b.get(f"/api/v1/jobs/{job}/result").json()["status"] == "ok"
+    assert solves(b) == 1
+
+
+def test_cancel_reaches_the_daemon_that_runs_the_job(serve, pg_url):
+    a = serve("--workers", "1", *LEASE, db=pg_url)
+    b = serve("--workers", "1", *LEASE, db=pg_url)
+    job = a.submit(medium_design("cancelled elsewhere")).json()["job"]
+    a.wait(job, states=("running",))
+    started = f"job {job} started"
+    wait_for(lambda: started in a.log_text() + b.log_text(), "no daemon says it started")
+    runner, other = (a, b) if started in a.log_text() else (b, a)
+    r = other.request("DELETE", f"/api/v1/jobs/{job}")
+    assert r.status == 202, r.body
+    assert other.job(job)["status"] == "cancelled"
+    wait_for(lambda: "cancelled or taken over elsewhere" in runner.log_text(),
+             "the running daemon did not stop the solve")
+    assert runner.job(job)["status"] == "cancelled"
+    assert solves(a) + solves(b) == 0
