@@ -1,6 +1,6 @@
 """Several daemons share one PostgreSQL database (docs/storage.md), on a real server of the
 tests' own (conftest.py pg_server): a job submitted to one is solved once and seen alike
-from all; one design submitted to two daemons at once is solved once; a daemon killed with
+from all; sixty jobs sent round robin to three daemons are each solved once; one design submitted to two daemons at once is solved once; a daemon killed with
 -9 mid-solve has its job finished by another once its lease expires; a cancel sent to one
 daemon stops the solve another runs. Skipped only when PostgreSQL is not installed."""
 import time
@@ -12,6 +12,11 @@ LEASE = ["--lease-s", "2"]
 
 def solves(d):
     return d.metric("avanet_solve_seconds_count")
+
+
+def no_store_errors(*daemons):
+    for d in daemons:
+        assert "postgresql:" not in d.log_text(), d.log_text()[-4000:]
 
 
 def medium_design(name):
@@ -60,6 +65,27 @@ def test_two_daemons_one_database_solve_once_seen_alike(serve, pg_url):
     assert solves(a) + solves(b) == 2  # the column, and the fresh design once
     assert without_wall_time(a.get(f"/api/v1/jobs/{ja}/result").json()) == \
         without_wall_time(b.get(f"/api/v1/jobs/{jb}/result").json())
+    no_store_errors(a, b)
+
+
+def test_three_daemons_sixty_jobs_each_solved_once(serve, pg_url):
+    daemons = [serve("--workers", "1", "--rate-per-min", "1000", db=pg_url) for _ in range(3)]
+    base = load_design()
+    jobs = []
+    for i in range(60):  # round robin, every design a new one
+        d = daemons[i % 3]
+        r = d.submit(variant(base, density=200 + i, name=f"cluster {i}"))
+        assert r.status == 202, r.body
+        jobs.append(r.json()["job"])
+    assert len(set(jobs)) == 60
+    for job in jobs:
+        assert daemons[(job * 7) % 3].wait(job)["status"] == "done"
+    assert sum(solves(d) for d in daemons) == 60  # each exactly once
+    assert all(solves(d) > 0 for d in daemons)  # and the work was shared
+    for job in jobs:
+        bodies = {d.get(f"/api/v1/jobs/{job}/result").body for d in daemons}
+        assert len(bodies) == 1
+    no_store_errors(*daemons)
 
 
 def test_killed_daemon_job_taken_over_after_lease(serve, pg_url):
@@ -75,6 +101,7 @@ def test_killed_daemon_job_taken_over_after_lease(serve, pg_url):
     assert f"job {job} started" in b.log_text()
     assert b.get(f"/api/v1/jobs/{job}/result").json()["status"] == "ok"
     assert solves(b) == 1
+    no_store_errors(b)
 
 
 def test_cancel_reaches_the_daemon_that_runs_the_job(serve, pg_url):
@@ -92,3 +119,4 @@ def test_cancel_reaches_the_daemon_that_runs_the_job(serve, pg_url):
              "the running daemon did not stop the solve")
     assert runner.job(job)["status"] == "cancelled"
     assert solves(a) + solves(b) == 0
+    no_store_errors(a, b)
