@@ -21,7 +21,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <sys/select.h>
+#include <unistd.h>
 
 #include "cache.h"
 #include "store.h"
@@ -395,13 +397,47 @@ static int pg_jobs_recent(av_cache *c, int limit, void (*fn)(void *ctx, const av
     return 0;
 }
 
-/* Nothing to hand back at start: the jobs of a daemon that died are claimed again once their
- * leases expire, those of one that stopped in order it queued itself. */
+/* Whether owner ("HOST:PID:START") is a daemon of this host that no longer runs: its pid is
+ * gone, or is ours (so the old process is). Other hosts' daemons are left to their leases. */
+static int dead_here(const char *owner, const char *me) {
+    const char *colon = strchr(me, ':');
+    size_t host = colon ? (size_t)(colon - me) : 0;
+    if (!colon || strncmp(owner, me, host + 1) != 0 || strcmp(owner, me) == 0) return 0;
+    long pid = strtol(owner + host + 1, NULL, 10);
+    if (pid <= 0) return 0;
+    return pid == (long)getpid() || (kill((pid_t)pid, 0) != 0 && errno == ESRCH);
+}
+
+/* At start: the running jobs of a daemon of this host that died (kill -9, a crash) are
+ * queued again at once rather than after their leases; those of other hosts' daemons wait
+ * for their leases, those of a daemon that stopped in order it queued itself. The shared
+ * queue is the database's, so fn is not called. */
 static int pg_requeue(av_cache *c, void (*fn)(void *ctx, int64_t id), void *ctx) {
-    (void)c;
     (void)fn;
     (void)ctx;
-    return 0;
+    PGresult *res = query(c, "owners",
+                          "SELECT DISTINCT owner FROM jobs WHERE state = 'running'"
+                          " AND owner IS NOT NULL",
+                          0, NULL);
+    if (!res) return -1;
+    int rc = 0;
+    for (int i = 0; i < PQntuples(res) && rc == 0; i++) {
+        const char *owner = PQgetvalue(res, i, 0);
+        if (!dead_here(owner, av_cache_daemon())) continue;
+        const char *p[1] = {owner};
+        int n = command(c, "requeue",
+                        "UPDATE jobs SET state = 'queued', progress = 0, owner = NULL,"
+                        " lease_expires_s = NULL, updated_s = " NOW
+                        " WHERE state = 'running' AND owner = $1",
+                        1, p);
+        if (n > 0)
+            fprintf(stderr, "avanet serve: %d job(s) queued from an earlier run (daemon %s)\n", n,
+                    owner);
+        rc = n < 0 ? -1 : 0;
+    }
+    PQclear(res);
+    if (rc == 0) notify(c);
+    return rc;
 }
 
 static int pg_counts(av_cache *c, int64_t counts[AV_JOB_NSTATES]) {

@@ -1,5 +1,6 @@
 """Fixtures: a running daemon per test, stopped (SIGTERM) at the end, which must exit 0; a
 PostgreSQL server of the tests' own (pg_server.py) for the tests of a shared store."""
+import os
 import sys
 from pathlib import Path
 
@@ -30,11 +31,18 @@ def pg_url(pg_server):
 
 
 @pytest.fixture
-def serve(tmp_path):
-    """serve(*args) starts a daemon with extra options; all are stopped after the test."""
+def serve(tmp_path, request):
+    """serve(*args) starts a daemon with extra options; all are stopped after the test.
+    In a module that sets STORE = "postgresql", or with AVANET_TEST_STORE=postgresql in the
+    environment, the daemons of a test share a fresh PostgreSQL database instead of a SQLite
+    file (unless the test names its db)."""
     started = []
+    pg = "postgresql" in (os.environ.get("AVANET_TEST_STORE"), getattr(request.module, "STORE",
+                                                                        None))
 
     def start(*args, **kw):
+        if pg and kw.get("db") is None:
+            kw["db"] = request.getfixturevalue("pg_url")
         d = Daemon(tmp_path, *args, **kw).start()
         started.append(d)
         return d
