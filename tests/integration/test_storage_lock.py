@@ -1,6 +1,7 @@
 """A SQLite file serves one daemon (API.md "Additions, second round", Storage): a second
 `avanet serve` on the same file refuses to start, exit 4, with a message that says why, and
-the first keeps its jobs; once the first has stopped the file can be served again."""
+the first keeps its jobs; once the first has stopped the file can be served again. Daemons
+on different files run side by side, each saying "storage": "sqlite" and its identity."""
 import subprocess
 
 from avanet_daemon import BIN, Daemon, load_design
@@ -28,7 +29,10 @@ def test_other_files_serve_side_by_side(serve, tmp_path):
     a = serve()
     b = Daemon(tmp_path, db=tmp_path / "other.db").start()
     try:
-        assert b.get("/api/v1/health").status == 200
-        assert a.get("/api/v1/health").status == 200
+        ha, hb = a.get("/api/v1/health").json(), b.get("/api/v1/health").json()
+        assert ha["storage"] == hb["storage"] == "sqlite"
+        assert ha["daemon"] != hb["daemon"]
+        assert f'avanet_storage_info{{storage="sqlite",daemon="{ha["daemon"]}"}} 1' in \
+            a.get("/metrics").body.decode()
     finally:
         assert b.stop() == 0
