@@ -83,7 +83,7 @@ static int on_progress(void *ctx, double fraction, double eta_s) {
     if (renew) { /* outside the lock: a round trip to the database */
         int rc = av_cache_renew(w->db, id, av_cache_daemon(), j->lease_s, shown, eta);
         if (rc == 0) w->lost = 1;
-        if (rc >= 0) w->renewed_s = now;
+        w->renewed_s = now; /* after an error too: tried again in lease / 3, not every step */
     }
     pthread_mutex_lock(&j->lock);
     int stop = w->cancel || j->stopping || w->lost;

@@ -93,9 +93,19 @@ static int fail(av_cache *c, const char *what, const PGresult *res) {
     return -1;
 }
 
-/* Run sql with n text parameters (NULL entries are SQL NULL). */
+/* Run sql with n text parameters (NULL entries are SQL NULL). A connection found lost (a
+ * server restart, a network cut) is opened again, and a statement it failed is run once more
+ * when it was outside a transaction (the server never saw it, or rolled it back). */
 static PGresult *run(av_cache *c, const char *sql, int n, const char *const *params) {
-    return PQexecParams(conn_of(c), sql, n, NULL, params, NULL, NULL, 0);
+    PGconn *conn = conn_of(c);
+    int idle = PQtransactionStatus(conn) == PQTRANS_IDLE;
+    PGresult *res = PQexecParams(conn, sql, n, NULL, params, NULL, NULL, 0);
+    if (PQstatus(conn) != CONNECTION_BAD) return res;
+    PQreset(conn);
+    ((pg_cache *)c)->listening = 0;
+    if (!idle || PQstatus(conn) != CONNECTION_OK) return res;
+    PQclear(res);
+    return PQexecParams(conn, sql, n, NULL, params, NULL, NULL, 0);
 }
 
 /* A statement that returns no rows: the rows it changed, or -1 (logged). */

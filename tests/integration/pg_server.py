@@ -72,6 +72,11 @@ class PgServer:
                   "-w", "start")
         return self
 
+    def restart(self):
+        """Stop and start the server: every connection to it is cut."""
+        self._run("pg_ctl", "-D", str(self.data), "-l", str(self.dir / "server.log"), "-m",
+                  "fast", "-w", "restart")
+
     def new_database(self):
         """A fresh, empty database; its libpq URI."""
         self.databases += 1

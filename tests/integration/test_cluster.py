@@ -2,7 +2,8 @@
 tests' own (conftest.py pg_server): a job submitted to one is solved once and seen alike
 from all; sixty jobs sent round robin to three daemons are each solved once; one design submitted to two daemons at once is solved once; a daemon killed with
 -9 mid-solve has its job finished by another once its lease expires; a cancel sent to one
-daemon stops the solve another runs. Skipped only when PostgreSQL is not installed."""
+daemon stops the solve another runs; a restart of the database server cuts every connection
+and the daemons carry on. Skipped only when PostgreSQL is not installed."""
 import time
 
 from avanet_daemon import JOB_WAIT_S, load_design, variant, without_wall_time
@@ -15,8 +16,9 @@ def solves(d):
 
 
 def no_store_errors(*daemons):
+    """No statement failed (a listener may say it is connecting again)."""
     for d in daemons:
-        assert "postgresql:" not in d.log_text(), d.log_text()[-4000:]
+        assert "avanet serve: postgresql:" not in d.log_text(), d.log_text()[-4000:]
 
 
 def medium_design(name):
@@ -120,3 +122,14 @@ def test_cancel_reaches_the_daemon_that_runs_the_job(serve, pg_url):
     assert runner.job(job)["status"] == "cancelled"
     assert solves(a) + solves(b) == 0
     no_store_errors(a, b)
+
+
+def test_daemons_survive_a_database_restart(serve, pg_server, pg_url):
+    a = serve("--workers", "1", db=pg_url)
+    assert a.wait(a.submit(load_design()).json()["job"])["status"] == "done"
+    pg_server.restart()  # every daemon connection is cut
+    r = a.submit(variant(load_design(), density=260, name="after the restart"))
+    assert r.status == 202, r.body
+    assert a.wait(r.json()["job"])["status"] == "done"
+    assert a.get("/api/v1/health").json()["storage"] == "postgresql"
+    no_store_errors(a)  # the cut connections were opened again, their statements run again
