@@ -6,7 +6,7 @@ daemon stops the solve another runs; a restart of the database server cuts every
 and the daemons carry on. Skipped only when PostgreSQL is not installed."""
 import time
 
-from avanet_daemon import JOB_WAIT_S, load_design, variant, without_wall_time
+from avanet_daemon import JOB_WAIT_S, assert_error, load_design, variant, without_wall_time
 
 LEASE = ["--lease-s", "2"]
 
@@ -133,3 +133,14 @@ def test_daemons_survive_a_database_restart(serve, pg_server, pg_url):
     assert a.wait(r.json()["job"])["status"] == "done"
     assert a.get("/api/v1/health").json()["storage"] == "postgresql"
     no_store_errors(a)  # the cut connections were opened again, their statements run again
+
+
+def test_parameter_studies_answer_501_on_postgresql(serve, pg_url):
+    a = serve(db=pg_url)
+    body = {"name": "snow height", "base": load_design("two_span"),
+            "vary": [{"path": "/snowpack/layers/0/thickness_m", "values": [0.6, 0.8]}]}
+    for r in (a.post("/api/v1/sweeps", body), a.get("/api/v1/sweeps"),
+              a.get("/api/v1/sweeps/1"), a.request("DELETE", "/api/v1/sweeps/1")):
+        assert_error(r, 501, "not_implemented")
+        assert "SQLite" in r.json()["error"]["message"]
+    assert a.get("/api/v1/jobs").json()["jobs"] == []  # nothing was stored
