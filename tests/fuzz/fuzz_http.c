@@ -80,7 +80,8 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
     server.token = strdup(TOKEN);
     server.examples = strdup("{\"examples\":[]}");
     server.started_s = av_mono_s();
-    server.jobs = av_jobs_start(server.cfg.db_path, 0, server.cfg.queue_limit, 30.0, err, sizeof err);
+    server.jobs =
+        av_jobs_start(server.cfg.db_path, 0, server.cfg.queue_limit, 30.0, err, sizeof err);
     if (!server.jobs) {
         fprintf(stderr, "fuzz_http: %s\n", err);
         abort();
