@@ -92,10 +92,10 @@ run: deps
 	$(BIN) serve --listen 127.0.0.1 --port 8080 --db avanet.db --web web
 
 format:
-	clang-format -i $(wildcard src/*/*.c src/*/*.h include/avanet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
+	clang-format -i $(wildcard src/*/*.c src/*/*.h include/avanet/*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c bench/*.c)
 
 format-check:
-	@clang-format --dry-run -Werror $(wildcard src/*/*.c src/*/*.h include/avanet/*.h tests/unit/*.c tests/unit/*.h bench/*.c)
+	@clang-format --dry-run -Werror $(wildcard src/*/*.c src/*/*.h include/avanet/*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c bench/*.c)
 	@echo "format: clean"
 
 clean:
