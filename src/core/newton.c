@@ -66,14 +66,15 @@ static void add_pair(entry_fn f, void *ctx, const av_model *m, int a, int b, dou
     }
 }
 
-/* The tangent's entries to f; slack_too: with a slack wire's pairs as well (zero), for the
- * order, which must hold every coupling a wire going taut within the solve can add (one
- * across a periodic row's seam would make its part's band as wide as the part). */
-static void visit_tangent(av_model *m, entry_fn f, void *ctx, int slack_too) {
+/* The tangent's entries to f; pattern: every coupling the solve can meet, those of slack
+ * wires and slipping bases too (their values are of no use then), since a wire goes taut and
+ * a base sticks again from one trial to the next while the pattern stays. */
+static void visit_tangent(av_model *m, entry_fn f, void *ctx, int pattern) {
     for (int i = 0; i < m->n_faces; i++) {
         av_face *fc = &m->faces[i];
         double sigma[2], t[2][2];
-        if (fc->kind == AV_FACE_GROUND && (fc->slipping || m->blocked[fc->a])) continue;
+        if (fc->kind == AV_FACE_GROUND && ((fc->slipping && !pattern) || m->blocked[fc->a]))
+            continue;
         av_point_trial(&m->laws[fc->law], &fc->pt, fc->d12, fc->d13, m->dt, sigma, t);
         int nn = fc->kind == AV_FACE_UP || fc->kind == AV_FACE_GROUND;
         double k = fc->area_m2 * fabs(t[nn][nn]) / (2.0 * fc->dist_m);
@@ -88,7 +89,7 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx, int slack_too) {
         double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         double l = sqrt(l2);
         int taut = l > net->l0_m[w];
-        if (!taut && !slack_too) continue; /* slack: no stiffness */
+        if (!taut && !pattern) continue; /* slack: no stiffness */
         double ka = taut ? net->es_n[w] / net->l0_m[w] : 0.0, kg = taut ? m->tension[w] / l : 0.0;
         for (int r = 0; r < 3; r++)
             for (int c = r; c < 3; c++) {
