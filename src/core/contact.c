@@ -69,6 +69,16 @@ static void index_free(node_index *ix) {
     free(ix->found);
 }
 
+typedef struct keyed_node {
+    double key;
+    int j;
+} keyed_node;
+
+static int by_key(const void *a, const void *b) {
+    const keyed_node *p = a, *q = b;
+    return p->key < q->key ? -1 : p->key > q->key ? 1 : p->j - q->j;
+}
+
 /* Builds the index of the nodes at x; on failure (no memory) ix->n is -1 and every query
  * falls back to all the nodes. */
 static void index_build(const av_model *m, const double (*x)[3], node_index *ix) {
@@ -77,26 +87,18 @@ static void index_build(const av_model *m, const double (*x)[3], node_index *ix)
     *ix = (node_index){-1, malloc(sizeof(int) * n1), malloc(sizeof(double) * n1),
                        malloc(sizeof(int) * n1),
                        m->scene->sides == AV_SIDES_PERIODIC ? m->scene->width_m : 0.0};
-    if (!ix->order || !ix->key || !ix->found) return;
-    double *key = malloc(sizeof(double) * n1);
-    if (!key) return;
-    for (int j = 0; j < n; j++) {
-        key[j] = index_key(ix, x[j][1]);
-        ix->order[j] = j;
-    }
-    /* insertion by key: a net's nodes come nearly sorted along each wire row */
-    for (int a = 1; a < n; a++) {
-        int j = ix->order[a], b = a;
-        while (b > 0 && key[ix->order[b - 1]] > key[j]) {
-            ix->order[b] = ix->order[b - 1];
-            b--;
+    keyed_node *k = malloc(sizeof *k * n1);
+    if (ix->order && ix->key && ix->found && k) {
+        for (int j = 0; j < n; j++)
+            k[j] = (keyed_node){index_key(ix, x[j][1]), j};
+        qsort(k, (size_t)n, sizeof *k, by_key);
+        for (int a = 0; a < n; a++) {
+            ix->order[a] = k[a].j;
+            ix->key[a] = k[a].key;
         }
-        ix->order[b] = j;
+        ix->n = n;
     }
-    for (int a = 0; a < n; a++)
-        ix->key[a] = key[ix->order[a]];
-    free(key);
-    ix->n = n;
+    free(k);
 }
 
 static int by_index(const void *a, const void *b) {
