@@ -14,7 +14,7 @@
 extern "C" {
 #endif
 
-#define AV_VERSION "0.3.0"
+#define AV_VERSION "0.4.0"
 #define AV_SOLVER_NAME "avanet " AV_VERSION
 
 typedef enum { AV_SIDES_FREE = 0, AV_SIDES_BLOCKED, AV_SIDES_PERIODIC } av_sides;

@@ -2,16 +2,17 @@
  * contact.c — snow against the net (Nicot et al., Part I, section 3.3.3; DESIGN.md
  * section 5). Each net node owns a closed square section of side s in the (x2, x3) plane;
  * a cell whose centre is inside a section is under that node (the nearest one where
- * sections overlap). Where the sections of neighbouring nodes meet inside the cell, the
- * cell is shared: it moves with each of those nodes by the share of its area in that
- * node's part, and pushes on each by the same share (with one node, this is (55) as the
- * paper has it). It comes into contact when its front L + u reaches its nodes' X1 from
- * upstream, and then moves with them along k1; the reaction R >= 0 follows from that
- * constraint. A cell that would pull the node upslope (R < 0) leaves it. A cell
- * already downstream of a node when it comes under it has passed through the mesh, unless
- * it was in contact: when the net's deflection makes another node its nearest, it stays
- * in contact with that one, moving on from where it is. Cells
- * under a fixed node are blocked, like those upstream of a pole.
+ * sections overlap), and a node whose section holds no centre has the cell it lies in
+ * (a gap the paper leaves: cells as wide as the sections fall between them). Where the
+ * sections of neighbouring nodes meet inside the cell, the cell is shared: it moves with
+ * each of those nodes by the share of its area in that node's part, and pushes on each by
+ * the same share (with one node, this is (55) as the paper has it). It comes into contact when its
+ * front L + u reaches its nodes' X1 from upstream, and then moves with them along k1; the reaction
+ * R >= 0 follows from that constraint. A cell that would pull the node upslope (R < 0) leaves it. A
+ * cell already downstream of a node when it comes under it has passed through the mesh, unless it
+ * was in contact: when the net's deflection makes another node its nearest, it stays in contact
+ * with that one, moving on from where it is. Cells under a fixed node are blocked, like those
+ * upstream of a pole.
  *
  * The snow held by a node shears against the free snow beside it at the edge of the
  * node's section, not at the held cell's centre: as on a pole's side (poles.c), a face
@@ -148,23 +149,33 @@ static int index_near(const node_index *ix, double c2, double reach) {
 /* Node whose section holds the point (c2, c3), the nearest where sections overlap; -1 if
  * none. Ties (within a nanometre) go to the node nearer the middle of the snowpack, then
  * the lower one, so that a symmetric design stays symmetric. */
+/* Whether node j, at distance d of the point (c2, c3), comes before node o at distance
+ * best: the nearer, and within a nanometre the one nearer the middle, then the lower. */
+static int nearer(const av_model *m, double c2, const double (*x)[3], int j, double d, int o,
+                  double best) {
+    if (o < 0 || d < best - AV_CONTACT_EPS_M) return 1;
+    if (d > best + AV_CONTACT_EPS_M) return 0;
+    double mid = 0.5 * m->scene->width_m;
+    double cj = fabs(seen_from(m, x[j][1], c2) - mid), co = fabs(seen_from(m, x[o][1], c2) - mid);
+    return cj < co - AV_CONTACT_EPS_M ||
+           (cj <= co + AV_CONTACT_EPS_M && x[j][2] < x[o][2] - AV_CONTACT_EPS_M);
+}
+
+static double node_dist(const av_model *m, double c2, double c3, const double (*x)[3], int j) {
+    return hypot(seen_from(m, x[j][1], c2) - c2, x[j][2] - c3);
+}
+
 static int owner_at(const av_model *m, const node_index *ix, double c2, double c3,
                     const double (*x)[3]) {
-    double half = 0.5 * m->scene->net.contact_size_m, mid = 0.5 * m->scene->width_m;
+    double half = 0.5 * m->scene->net.contact_size_m;
     double best = INFINITY;
     int owner = -1, nf = index_near(ix, c2, half + AV_CONTACT_EPS_M);
     for (int q = 0; q < (nf < 0 ? m->net.n_nodes : nf); q++) {
         int j = nf < 0 ? q : ix->found[q];
-        double xj = seen_from(m, x[j][1], c2), d2 = fabs(xj - c2), d3 = fabs(x[j][2] - c3);
+        double d2 = fabs(seen_from(m, x[j][1], c2) - c2), d3 = fabs(x[j][2] - c3);
         if (d2 > half + AV_CONTACT_EPS_M || d3 > half + AV_CONTACT_EPS_M) continue;
         double d = sqrt(d2 * d2 + d3 * d3);
-        int better = d < best - AV_CONTACT_EPS_M;
-        if (!better && d <= best + AV_CONTACT_EPS_M) {
-            double cj = fabs(xj - mid), co = fabs(seen_from(m, x[owner][1], c2) - mid);
-            better = cj < co - AV_CONTACT_EPS_M ||
-                     (cj <= co + AV_CONTACT_EPS_M && x[j][2] < x[owner][2] - AV_CONTACT_EPS_M);
-        }
-        if (better) {
+        if (nearer(m, c2, x, j, d, owner, best)) {
             best = d;
             owner = j;
         }
@@ -172,8 +183,56 @@ static int owner_at(const av_model *m, const node_index *ix, double c2, double c
     return owner;
 }
 
-static int owner_of(const av_model *m, const node_index *ix, int c, const double (*x)[3]) {
-    return owner_at(m, ix, av_cell_x2(m, c), av_cell_x3(m, c), x);
+/* The owners of every cell (-1: none) into owner: the node whose section holds its centre
+ * (owner_at), and the cell a node lies in for a node whose section holds no centre but
+ * reaches into the snow. Without the second rule a section narrower than a cell, or one
+ * whose edges fall on the cells' centres, would hold nothing or four cells as the grid
+ * slides under it (a knife edge: sections of 0.099 m instead of 0.1 m on 0.1 m cells
+ * took 9 % off a row's structure force, and cases/example.json's 0.08 m sections on
+ * 0.1 m cells put its largest tension 58 % above the converged value, 2 % with it). */
+static void owners(const av_model *m, const node_index *ix, const double (*x)[3], int *owner) {
+    const av_scene *s = m->scene;
+    int nn = m->net.n_nodes, periodic = s->sides == AV_SIDES_PERIODIC;
+    double half = 0.5 * s->net.contact_size_m, w = m->w_e, depth = 0.0;
+    for (int r = 0; r < m->n3; r++)
+        depth += m->row_h[r];
+    for (int c = 0; c < m->n_cells; c++)
+        owner[c] = m->blocked[c] == 1 ? -1 : owner_at(m, ix, av_cell_x2(m, c), av_cell_x3(m, c), x);
+    int *holds = m->node_holds;
+    for (int j = 0; j < nn; j++)
+        holds[j] = 0;
+    for (int c = 0; c < m->n_cells; c++)
+        if (owner[c] >= 0) holds[owner[c]] = 1;
+    for (int j = 0; j < nn; j++) {
+        if (holds[j]) continue;
+        double x2 = x[j][1], z = x[j][2];
+        if (periodic) x2 -= s->width_m * floor(x2 / s->width_m);
+        if (z + half <= 0.0 || z - half >= depth) continue;
+        if (!periodic && (x2 + half <= 0.0 || x2 - half >= s->width_m)) continue;
+        x2 = fmin(fmax(x2, 0.0), s->width_m);
+        z = fmin(fmax(z, 0.0), depth);
+        /* the cell it lies in; on the edge of two, both (a symmetric design stays
+         * symmetric: a node on the axis holds the cells on either side) */
+        int col[2], row[2], n2 = 0, n3 = 0, k = (int)floor(x2 / w + 0.5);
+        if (fabs(x2 - k * w) <= AV_CONTACT_EPS_M) {
+            if (k > 0 || periodic) col[n2++] = (k - 1 + m->n2) % m->n2;
+            if (k < m->n2 || periodic) col[n2++] = k % m->n2;
+        } else {
+            col[n2++] = (int)fmin(floor(x2 / w), m->n2 - 1.0);
+        }
+        for (int r = 0; r < m->n3 && n3 < 2; r++)
+            if (fabs(z - m->row_z[r]) <= 0.5 * m->row_h[r] + AV_CONTACT_EPS_M) row[n3++] = r;
+        for (int a = 0; a < n2; a++)
+            for (int b = 0; b < n3; b++) {
+                int c = col[a] * m->n3 + row[b], o = owner[c];
+                if (m->blocked[c] == 1 || (o >= 0 && holds[o])) continue;
+                /* two nodes in one cell: the nearer its centre has it */
+                double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c);
+                if (o < 0 ||
+                    nearer(m, c2, x, j, node_dist(m, c2, c3, x, j), o, node_dist(m, c2, c3, x, o)))
+                    owner[c] = j;
+            }
+    }
 }
 
 /* Nodes whose sections may reach one cell: far more than any net has there. */
@@ -356,9 +415,10 @@ void av_contact_refresh(av_model *m) {
     double L = m->scene->length_m;
     node_index ix;
     index_build(m, (const double(*)[3])m->x, &ix);
+    owners(m, &ix, (const double(*)[3])m->x, m->cell_owner);
     for (int c = 0; c < m->n_cells; c++) {
         if (m->blocked[c] == 1) continue; /* upstream of a pole */
-        int j = owner_of(m, &ix, c, (const double(*)[3])m->x);
+        int j = m->cell_owner[c];
         int same = j >= 0 && j == m->cell_node[c];
         double front = L + m->u[c], x1 = 0.0;
         if (j >= 0 && !m->net.fixed[j]) {
@@ -419,13 +479,14 @@ int av_contact_update(av_model *m, const double *cell_force) {
     return changes;
 }
 
-int av_contact_cells_under(const av_model *m) {
+int av_contact_cells_under(av_model *m) {
     if (!m->has_net) return 0;
     int n = 0;
     node_index ix;
     index_build(m, (const double(*)[3])m->x, &ix);
+    owners(m, &ix, (const double(*)[3])m->x, m->cell_owner);
     for (int c = 0; c < m->n_cells; c++)
-        if (m->blocked[c] != 1 && owner_of(m, &ix, c, (const double(*)[3])m->x) >= 0) n++;
+        if (m->cell_owner[c] >= 0) n++;
     index_free(&ix);
     return n;
 }

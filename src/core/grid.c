@@ -254,8 +254,11 @@ int av_model_build(av_model *m, const av_scene *s, char *msg, size_t msg_len) {
             m->tension_c = calloc((size_t)m->net.n_wires + 1, sizeof(double));
             m->xt = calloc(nn, sizeof *m->xt);
             m->knode = calloc(nn, sizeof *m->knode);
-            if (!m->x || !m->dx || !m->dx_last || !m->node_force || !m->node_dof || !m->tension ||
-                !m->node_force_c || !m->tension_c || !m->xt || !m->knode)
+            m->cell_owner = malloc((size_t)m->n_cells * sizeof *m->cell_owner);
+            m->node_holds = malloc(nn * sizeof *m->node_holds);
+            if (!m->cell_owner || !m->node_holds || !m->x || !m->dx || !m->dx_last ||
+                !m->node_force || !m->node_dof || !m->tension || !m->node_force_c ||
+                !m->tension_c || !m->xt || !m->knode)
                 rc = AV_ENOMEM;
             else
                 memcpy(m->x, m->net.x0, nn * sizeof *m->x);
@@ -284,6 +287,8 @@ void av_model_release(av_model *m) {
     for (size_t i = 0; i < sizeof owned / sizeof *owned; i++)
         free(owned[i]);
     free(m->ground_force_c); /* the committed state's forces */
+    free(m->cell_owner);
+    free(m->node_holds);
     free(m->node_force_c);
     free(m->tension_c);
     if (m->has_net) av_net_release(&m->net);

@@ -133,9 +133,11 @@ typedef struct av_model {
     double (*knode)[3];        /* scratch: node stiffness */
     /* contact */
     av_cell_contact *contact;
-    int *cell_node; /* node whose section holds the cell's centre, or -1 */
-    av_tie *tie;    /* the nodes the cell moves with once in contact */
-    double *gap;    /* front's gap to its nodes' X1 when the contact was made */
+    int *cell_node;  /* node whose section holds the cell's centre, or -1 */
+    int *node_holds; /* scratch: whether a node's section holds a cell's centre */
+    int *cell_owner; /* scratch: each cell's node by the catch rule, or -1 (contact.c) */
+    av_tie *tie;     /* the nodes the cell moves with once in contact */
+    double *gap;     /* front's gap to its nodes' X1 when the contact was made */
     /* degrees of freedom */
     int n_dof;
     int *cell_dof;      /* own unknown; -1: blocked or in contact (then its nodes' k1) */
@@ -194,9 +196,10 @@ int av_poles_block(av_model *m, char *msg, size_t msg_len);
 /* --- contact.c --- */
 void av_contact_refresh(av_model *m);
 int av_contact_update(av_model *m, const double *cell_force);
-/* Cells (not blocked by a pole) whose centre lies in some node's section, at the nodes'
- * present positions. */
-int av_contact_cells_under(const av_model *m);
+/* Cells (not blocked by a pole) a node's section holds at the nodes' present positions:
+ * those whose centre lies in it, or the cell a node lies in when its section holds no
+ * centre. */
+int av_contact_cells_under(av_model *m);
 /* The k1 position the front of cell c in contact meets: its nodes' X1 in x, by their shares. */
 double av_contact_x1(const av_model *m, int c, const double (*x)[3]);
 

@@ -370,10 +370,10 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
         for (int k = 0; k < m.n3; k++)
             h = fmax(h, m.row_h[k]);
         snprintf(why, sizeof why,
-                 "no snow cell lies under the net: no cell centre (cells %.3g m wide, up to "
-                 "%.3g m high) falls in any of its contact sections (%.3g m), so it holds no "
-                 "snow",
-                 m.w_e, h, s->net.contact_size_m);
+                 "no snow cell lies under the net: none of its contact sections (%.3g m) "
+                 "holds a cell a pole does not block (cells %.3g m wide, up to %.3g m high), "
+                 "so it holds no snow",
+                 s->net.contact_size_m, m.w_e, h);
         add_message(r, why);
     }
     if (r->status == AV_STATUS_UNSTABLE && !held) {

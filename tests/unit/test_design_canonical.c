@@ -166,13 +166,13 @@ static void test_invalid_has_no_canonical(void **state) {
     av_errors_free(&e);
 }
 
-/* sha256("abc\navanet 0.3.0"), computed independently (Python hashlib). */
+/* sha256("abc\navanet 0.4.0"), computed independently (Python hashlib). */
 static void test_key_vector(void **state) {
     (void)state;
     char key[65];
-    assert_string_equal(AV_SOLVER_NAME, "avanet 0.3.0");
+    assert_string_equal(AV_SOLVER_NAME, "avanet 0.4.0");
     av_design_key("abc", key);
-    assert_string_equal(key, "73a0a05b74635b11ad46f8958faecde0e59340ced8aab94e1c4a8bbf122f6a10");
+    assert_string_equal(key, "994c06b3606073486238d2dfede799da7bfd1dcc9a465b6ad3e429d1adf908eb");
 }
 
 int main(void) {

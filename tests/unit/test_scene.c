@@ -622,6 +622,47 @@ static void test_periodic_row_holds_the_whole_pack(void **state) {
     av_scene_release(&s);
 }
 
+/* A node whose section holds no cell centre holds the cell it lies in (contact.c, owners):
+ * on cells wider than the sections (net_between_cell_centres: 0.38 m cells, 0.35 m
+ * sections, every centre between them) the cell of every node in the snow and clear of
+ * the poles is held, by that node or by another node lying in it, where the closed
+ * sections alone held none and the pack glided past the net. On 0.1 m cells, where the
+ * sections hold centres, every held cell has its centre in its node's section. */
+static void test_sections_narrower_than_cells_hold_their_cell(void **state) {
+    (void)state;
+    const double cells[2] = {0.3767, 0.1};
+    for (int g = 0; g < 2; g++) {
+        av_scene s;
+        av_model m;
+        build_model_at("cases/hard/net_between_cell_centres.json", cells[g], &s, &m);
+        av_contact_refresh(&m);
+        double half = 0.5 * s.net.contact_size_m, depth = 0.0;
+        for (int r = 0; r < m.n3; r++)
+            depth += m.row_h[r];
+        int checked = 0;
+        for (int j = 0; j < m.net.n_nodes; j++) {
+            double x2 = m.x[j][1] - s.width_m * floor(m.x[j][1] / s.width_m), z = m.x[j][2];
+            if (z <= 0.0 || z >= depth) continue;
+            int near_pole = 0;
+            for (int p = 0; p < s.n_poles; p++)
+                near_pole |= fabs(s.poles[p].x2_m - x2) < 0.5 * s.poles[p].width_m + m.w_e;
+            if (near_pole) continue;
+            for (int c = 0; c < m.n_cells; c++) {
+                double c2 = av_cell_x2(&m, c), c3 = av_cell_x3(&m, c), h3 = m.row_h[c % m.n3];
+                double d2 = fabs(remainder(x2 - c2, s.width_m));
+                int centre_in = d2 <= half + 1e-9 && fabs(z - c3) <= half + 1e-9;
+                int node_in = d2 <= 0.5 * m.w_e + 1e-9 && fabs(z - c3) <= 0.5 * h3 + 1e-9;
+                if (node_in) assert_true(m.cell_node[c] >= 0); /* the node's own cell */
+                if (m.cell_node[c] == j) assert_true(g == 0 ? node_in : centre_in);
+            }
+            checked++;
+        }
+        assert_true(checked >= 3);
+        av_model_release(&m);
+        av_scene_release(&s);
+    }
+}
+
 /* The node nearest a cell is found again each step, at the nodes' present positions. When
  * the net's deflection makes that another node, one that lies upstream of the cell's front,
  * a cell the net holds stays held, by its new node (it flowed on through the mesh before);
@@ -781,6 +822,7 @@ int main(void) {
         cmocka_unit_test(test_section_edge_distance),
         cmocka_unit_test(test_contact_front_on_node),
         cmocka_unit_test(test_contact_shares_are_section_areas),
+        cmocka_unit_test(test_sections_narrower_than_cells_hold_their_cell),
         cmocka_unit_test(test_periodic_row_holds_the_whole_pack),
         cmocka_unit_test(test_periodic_row_spans_alike),
         cmocka_unit_test(test_held_cell_stays_held_when_its_node_changes),
