@@ -2,8 +2,9 @@
  * contact.c — snow against the net (Nicot et al., Part I, section 3.3.3; DESIGN.md
  * section 5). Each net node owns a closed square section of side s in the (x2, x3) plane;
  * a cell whose centre is inside a section is under that node (the nearest one where
- * sections overlap), and a node whose section holds no centre has the cell it lies in
- * (a gap the paper leaves: cells as wide as the sections fall between them). Where the
+ * sections overlap), and a node whose section holds no centre has the cell with the
+ * largest part of its area in it (a gap the paper leaves: cells as wide as the sections
+ * fall between them). Where the
  * sections of neighbouring nodes meet inside the cell, the cell is shared: it moves with
  * each of those nodes by the share of its area in that node's part, and pushes on each by
  * the same share (with one node, this is (55) as the paper has it). It comes into contact when its
@@ -183,19 +184,26 @@ static int owner_at(const av_model *m, const node_index *ix, double c2, double c
     return owner;
 }
 
+/* Share of [c - h/2, c + h/2] inside [x - half, x + half], times h. */
+static double overlap(double c, double h, double x, double half) {
+    double lo = fmax(c - 0.5 * h, x - half), hi = fmin(c + 0.5 * h, x + half);
+    return hi > lo ? hi - lo : 0.0;
+}
+
 /* The owners of every cell (-1: none) into owner: the node whose section holds its centre
- * (owner_at), and the cell a node lies in for a node whose section holds no centre but
- * reaches into the snow. Without the second rule a section narrower than a cell, or one
- * whose edges fall on the cells' centres, would hold nothing or four cells as the grid
- * slides under it (a knife edge: sections of 0.099 m instead of 0.1 m on 0.1 m cells
- * took 9 % off a row's structure force, and cases/example.json's 0.08 m sections on
- * 0.1 m cells put its largest tension 58 % above the converged value, 2 % with it). */
+ * (owner_at), and for a node whose section holds no centre, the cell (or the cells, when
+ * tied, so that a symmetric design stays symmetric) that has the largest part of its area
+ * in the section, of those no pole blocks. Without the second rule a section narrower than
+ * a cell, or one whose edges fall on the cells' centres, held nothing or four cells as the
+ * grid slid under it (sections of 0.099 m instead of 0.1 m on 0.1 m cells took 9 % off a
+ * row's structure force, and cases/example.json's 0.08 m sections on 0.1 m cells put its
+ * largest tension 58 % above the converged value), and the nodes beside a pole, whose
+ * sections reach past the pole's side by less than half a cell, held nothing until the
+ * cells were fine enough. Two nodes wanting one cell: the nearer its centre has it. */
 static void owners(const av_model *m, const node_index *ix, const double (*x)[3], int *owner) {
     const av_scene *s = m->scene;
     int nn = m->net.n_nodes, periodic = s->sides == AV_SIDES_PERIODIC;
-    double half = 0.5 * s->net.contact_size_m, w = m->w_e, depth = 0.0;
-    for (int r = 0; r < m->n3; r++)
-        depth += m->row_h[r];
+    double half = 0.5 * s->net.contact_size_m, w = m->w_e;
     for (int c = 0; c < m->n_cells; c++)
         owner[c] = m->blocked[c] == 1 ? -1 : owner_at(m, ix, av_cell_x2(m, c), av_cell_x3(m, c), x);
     int *holds = m->node_holds;
@@ -205,32 +213,27 @@ static void owners(const av_model *m, const node_index *ix, const double (*x)[3]
         if (owner[c] >= 0) holds[owner[c]] = 1;
     for (int j = 0; j < nn; j++) {
         if (holds[j]) continue;
-        double x2 = x[j][1], z = x[j][2];
-        if (periodic) x2 -= s->width_m * floor(x2 / s->width_m);
-        if (z + half <= 0.0 || z - half >= depth) continue;
-        if (!periodic && (x2 + half <= 0.0 || x2 - half >= s->width_m)) continue;
-        x2 = fmin(fmax(x2, 0.0), s->width_m);
-        z = fmin(fmax(z, 0.0), depth);
-        /* the cell it lies in; on the edge of two, both (a symmetric design stays
-         * symmetric: a node on the axis holds the cells on either side) */
-        int col[2], row[2], n2 = 0, n3 = 0, k = (int)floor(x2 / w + 0.5);
-        if (fabs(x2 - k * w) <= AV_CONTACT_EPS_M) {
-            if (k > 0 || periodic) col[n2++] = (k - 1 + m->n2) % m->n2;
-            if (k < m->n2 || periodic) col[n2++] = k % m->n2;
-        } else {
-            col[n2++] = (int)fmin(floor(x2 / w), m->n2 - 1.0);
-        }
-        for (int r = 0; r < m->n3 && n3 < 2; r++)
-            if (fabs(z - m->row_z[r]) <= 0.5 * m->row_h[r] + AV_CONTACT_EPS_M) row[n3++] = r;
-        for (int a = 0; a < n2; a++)
-            for (int b = 0; b < n3; b++) {
-                int c = col[a] * m->n3 + row[b], o = owner[c];
-                if (m->blocked[c] == 1 || (o >= 0 && holds[o])) continue;
-                /* two nodes in one cell: the nearer its centre has it */
-                double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c);
-                if (o < 0 ||
-                    nearer(m, c2, x, j, node_dist(m, c2, c3, x, j), o, node_dist(m, c2, c3, x, o)))
-                    owner[c] = j;
+        double xj = x[j][1], zj = x[j][2], best = 0.0;
+        int k0 = (int)floor((xj - half) / w), k1 = (int)floor((xj + half) / w);
+        for (int pass = 0; pass < 2; pass++) /* the largest part, then the cells that have it */
+            for (int k = k0; k <= k1; k++) {
+                if (!periodic && (k < 0 || k >= m->n2)) continue;
+                int col = ((k % m->n2) + m->n2) % m->n2;
+                double a2 = overlap((k + 0.5) * w, w, xj, half);
+                for (int r = 0; r < m->n3 && a2 > 0.0; r++) {
+                    int c = col * m->n3 + r, o = owner[c];
+                    double a = a2 * overlap(m->row_z[r], m->row_h[r], zj, half);
+                    if (!(a > 0.0) || m->blocked[c] == 1 || (o >= 0 && holds[o])) continue;
+                    if (pass == 0) {
+                        best = fmax(best, a);
+                        continue;
+                    }
+                    if (a < best * (1.0 - 1e-9)) continue;
+                    double c2 = av_cell_x2(m, c), c3 = av_cell_x3(m, c);
+                    if (o < 0 || nearer(m, c2, x, j, node_dist(m, c2, c3, x, j), o,
+                                        node_dist(m, c2, c3, x, o)))
+                        owner[c] = j;
+                }
             }
     }
 }

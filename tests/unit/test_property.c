@@ -38,8 +38,8 @@
  * all 200: a regression that makes more designs unstable or failed, or fewer, changes these
  * counts and fails the test (a counted change must be explained and the counts moved with
  * it). The two failed designs are seeds 42 and 199, both with the paper stencil (README;
- * seed 42's net held no snow before a node whose section holds no cell centre held the cell
- * it lies in, solver 0.4.0, which also made seeds 83, 144 and 177 ok instead of unstable);
+ * seed 42's net held no snow before a node whose section holds no cell centre held a cell,
+ * solver 0.4.0, which also made seeds 83, 144 and 177 ok instead of unstable);
  * no design with the compact stencil may end failed at all. The equilibrium iterations (Newton and
  * relaxation) of the list may be at most 1.5 times today's: a regression that makes the iterations
  * converge more slowly (a wrong tangent, a line search that stalls) shows here long before a
@@ -48,7 +48,7 @@ typedef struct fixed_outcome {
     int designs, unstable, failed;
     long iterations;
 } fixed_outcome;
-static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 43096L}, {200, 18, 2, 102690L}};
+static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 42821L}, {200, 18, 2, 102279L}};
 
 /* --- the generator --- */
 

@@ -622,12 +622,14 @@ static void test_periodic_row_holds_the_whole_pack(void **state) {
     av_scene_release(&s);
 }
 
-/* A node whose section holds no cell centre holds the cell it lies in (contact.c, owners):
- * on cells wider than the sections (net_between_cell_centres: 0.38 m cells, 0.35 m
- * sections, every centre between them) the cell of every node in the snow and clear of
- * the poles is held, by that node or by another node lying in it, where the closed
- * sections alone held none and the pack glided past the net. On 0.1 m cells, where the
- * sections hold centres, every held cell has its centre in its node's section. */
+/* A node whose section holds no cell centre holds the cell with the largest part of its
+ * area in the section (contact.c, owners): on cells wider than the sections
+ * (net_between_cell_centres: 0.38 m cells, 0.35 m sections, every centre between them)
+ * every node in the snow and clear of the poles holds only such cells, and one of them is
+ * held (by it, or by a nearer node that wants it too), where the closed sections alone
+ * held none and the pack glided past the net. On 0.1 m cells, where the sections hold
+ * centres, every held cell has its centre in its node's section. The overlaps are
+ * recounted here by sampling the section on a fine lattice. */
 static void test_sections_narrower_than_cells_hold_their_cell(void **state) {
     (void)state;
     const double cells[2] = {0.3767, 0.1};
@@ -647,14 +649,29 @@ static void test_sections_narrower_than_cells_hold_their_cell(void **state) {
             for (int p = 0; p < s.n_poles; p++)
                 near_pole |= fabs(s.poles[p].x2_m - x2) < 0.5 * s.poles[p].width_m + m.w_e;
             if (near_pole) continue;
+            double *area = calloc((size_t)m.n_cells, sizeof(double)), best = 0.0, dp = 1e-3;
+            assert_non_null(area);
+            for (double p2 = -half + 0.5 * dp; p2 < half; p2 += dp)
+                for (double p3 = -half + 0.5 * dp; p3 < half; p3 += dp) {
+                    double q2 = x2 + p2, q3 = z + p3;
+                    if (q3 < 0.0 || q3 >= depth) continue;
+                    q2 -= s.width_m * floor(q2 / s.width_m);
+                    int col = (int)(q2 / m.w_e), row = 0;
+                    while (row < m.n3 - 1 && q3 >= m.row_z[row] + 0.5 * m.row_h[row])
+                        row++;
+                    int c = col * m.n3 + row;
+                    if (m.blocked[c] != 1) best = fmax(best, area[c] += dp * dp);
+                }
+            int held = 0;
             for (int c = 0; c < m.n_cells; c++) {
-                double c2 = av_cell_x2(&m, c), c3 = av_cell_x3(&m, c), h3 = m.row_h[c % m.n3];
-                double d2 = fabs(remainder(x2 - c2, s.width_m));
-                int centre_in = d2 <= half + 1e-9 && fabs(z - c3) <= half + 1e-9;
-                int node_in = d2 <= 0.5 * m.w_e + 1e-9 && fabs(z - c3) <= 0.5 * h3 + 1e-9;
-                if (node_in) assert_true(m.cell_node[c] >= 0); /* the node's own cell */
-                if (m.cell_node[c] == j) assert_true(g == 0 ? node_in : centre_in);
+                double d2 = fabs(remainder(x2 - av_cell_x2(&m, c), s.width_m));
+                int centre_in = d2 <= half + 1e-9 && fabs(z - av_cell_x3(&m, c)) <= half + 1e-9;
+                int largest = area[c] >= best * (1.0 - 0.02);
+                if (m.cell_node[c] == j) assert_true(g == 0 ? largest : centre_in);
+                held |= largest && m.cell_node[c] >= 0;
             }
+            assert_true(held);
+            free(area);
             checked++;
         }
         assert_true(checked >= 3);
