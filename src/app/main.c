@@ -33,6 +33,13 @@ static int cmd_version(int argc, char **argv) {
 
 static int cmd_help(int argc, char **argv);
 
+/* OpenBLAS (pthread build) starts its worker threads when the library loads, before
+ * main, and each spins on sched_yield for about 2^28 clock ticks (0.1 s of CPU) waiting
+ * for work that a one-thread solve never gives it. It exports this stop of its thread
+ * pool (it calls it itself before every fork); a later multi-threaded call would start
+ * the pool again. Not in cblas.h, hence declared here. */
+int blas_thread_shutdown_(void);
+
 typedef struct command {
     const av_command_help *help;
     int (*run)(int argc, char **argv);
@@ -93,7 +100,10 @@ int main(int argc, char **argv) {
     /* One BLAS thread per solve: the daemon's workers are the parallelism, and two of
      * them each running OpenBLAS's own threads would oversubscribe the cores.
      * OPENBLAS_NUM_THREADS, when set, is OpenBLAS's to honour. */
-    if (!getenv("OPENBLAS_NUM_THREADS")) openblas_set_num_threads(1);
+    if (!getenv("OPENBLAS_NUM_THREADS")) {
+        openblas_set_num_threads(1);
+        blas_thread_shutdown_();
+    }
     if (argc < 2) {
         fputs("avanet: no command given (see 'avanet --help')\n", stderr);
         return AV_EXIT_INPUT;
