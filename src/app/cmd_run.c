@@ -13,11 +13,16 @@
  * on stdout: the code is "malformed_json" when the text is not JSON, else
  * "invalid_design".
  */
+#define _DEFAULT_SOURCE /* sbrk, madvise */
 #include <errno.h>
+#include <malloc.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "avanet/design.h"
 #include "avanet/export.h"
@@ -146,6 +151,29 @@ static int exports(const cJSON *result, const char *csv_dir, const char *vtk_dir
     return ok;
 }
 
+/* One run's heap in 2 MB pages where the kernel offers them (transparent huge pages on
+ * madvise). A run touches its memory once: the pole scene's faces, tangent and factor are
+ * thousands of fresh 4 KB pages, and on a virtual machine each first touch costs several
+ * microseconds (the pole scene spent about a third of its CPU time in page faults). So
+ * every block comes from the heap instead of an mmap of its own, the heap grows in steps
+ * of 64 MB and is never trimmed, and its first 80 MB are advised as huge pages. Without
+ * transparent huge pages the advice fails and the heap stays in 4 KB pages. */
+static void heap_in_huge_pages(void) {
+#if defined(MADV_HUGEPAGE) && defined(M_MMAP_THRESHOLD)
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    if (!mallopt(M_MMAP_THRESHOLD, 32 << 20) || !mallopt(M_TOP_PAD, 64 << 20) ||
+        !mallopt(M_TRIM_THRESHOLD, 256 << 20))
+        return;
+    uintptr_t lo = (uintptr_t)sbrk(0);
+    char *volatile grow = malloc(16 << 20); /* grows the heap by 16 MB and the pad */
+    free(grow);
+    uintptr_t hi = (uintptr_t)sbrk(0);
+    lo = (lo + huge - 1) & ~(huge - 1);
+    hi &= ~(huge - 1);
+    if (hi > lo) madvise((void *)lo, hi - lo, MADV_HUGEPAGE);
+#endif
+}
+
 /* Progress on stderr: one line per whole percent of the run's wall time (progress.h), with
  * the time left once there is an estimate. */
 typedef struct run_progress {
@@ -219,6 +247,7 @@ int av_cmd_run(int argc, char **argv) {
         }
     }
     if (!design) return av_usage_error(&av_help_run, "no design file given");
+    heap_in_huge_pages();
     size_t len;
     char *text = read_design(design, &len);
     if (!text) return AV_EXIT_INTERNAL;
