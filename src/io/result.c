@@ -67,13 +67,19 @@ static cJSON *obj(writer *w, cJSON *parent, const char *key) {
     return o;
 }
 
+/* Element i of the array at where: its path is spelt only for a non-finite number (a
+ * result has tens of thousands of numbers, and this is the writer's inner loop). */
+static cJSON *element(writer *w, double x, const char *where, int i) {
+    if (isfinite(x)) return checked(w, cJSON_CreateNumber(x));
+    char p[AV_PATH_MAX];
+    av_path_index(p, where, i);
+    return number(w, x, p);
+}
+
 static cJSON *num_array(writer *w, const double *x, int n, const char *where) {
     cJSON *a = checked(w, cJSON_CreateArray());
-    for (int i = 0; i < n && x; i++) {
-        char p[AV_PATH_MAX];
-        av_path_index(p, where, i);
-        push(w, a, number(w, x[i], p));
-    }
+    for (int i = 0; i < n && x; i++)
+        push(w, a, element(w, x[i], where, i));
     return a;
 }
 
@@ -240,12 +246,10 @@ static void add_net(writer *w, cJSON *root, const av_scene *s, const av_result *
              checked(w, cJSON_CreateString(k == AV_WIRE_PERIMETER ? "perimeter" : "mesh")));
         const av_wire_prop *prop =
             s ? (k == AV_WIRE_PERIMETER ? &s->net.perimeter : &s->net.wire) : NULL;
-        char p[AV_PATH_MAX];
-        av_path_index(p, "/net/utilisation", i);
         if ((prop && !(prop->breaking_load_n > 0)) || !r->net.utilisation)
             push(w, util, checked(w, cJSON_CreateNull()));
         else
-            push(w, util, number(w, r->net.utilisation[i], p));
+            push(w, util, element(w, r->net.utilisation[i], "/net/utilisation", i));
     }
     put(w, o, "wires", wires);
     put(w, o, "wire_kind", kind);

@@ -311,6 +311,13 @@ static void test_never_nan(void **state) {
     assert_non_null(strstr(m, "/numerics/max_residual"));
     free(text);
     cJSON_Delete(j);
+    /* the first inside an array is named by its indices */
+    r.numerics.max_residual = 0.0;
+    j = av_result_to_json(&s, &r, NULL);
+    m = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "messages"), 1)->valuestring;
+    assert_non_null(strstr(m, "2 non-finite"));
+    assert_non_null(strstr(m, "/snow/velocity_m_s/1/1)"));
+    cJSON_Delete(j);
     av_result_release(&r);
     av_scene_release(&s);
 }
