@@ -64,8 +64,7 @@ static void interlayer(const av_model *m, int r, int *law, double *dist) {
 
 static av_face *add_face(av_model *m, av_face_kind kind, int a, int b, int law, double area,
                          double dist) {
-    av_face *f = &m->faces[m->n_faces++];
-    memset(f, 0, sizeof *f);
+    av_face *f = &m->faces[m->n_faces++]; /* zero: the array is calloc'ed */
     f->kind = kind;
     f->a = a;
     f->b = b;
@@ -106,8 +105,22 @@ static int build_faces(av_model *m) {
                 1;
         }
     }
+    /* Every face starts unstressed and intact. A point that owns no arrays (linear bonds,
+     * all intact) is the same for every face of its law: it is built once per run of faces
+     * of one law and copied, instead of summing the quadrature's directions again. */
+    av_point fresh;
+    int fresh_law = -1;
     for (int i = 0; i < m->n_faces; i++) {
-        if (av_point_init(&m->laws[m->faces[i].law], &m->faces[i].pt) != AV_OK) return AV_ENOMEM;
+        av_face *f = &m->faces[i];
+        if (f->law == fresh_law) {
+            f->pt = fresh;
+            continue;
+        }
+        if (av_point_init(&m->laws[f->law], &f->pt) != AV_OK) return AV_ENOMEM;
+        if (!f->pt.lambda && !f->pt.sig) {
+            fresh = f->pt;
+            fresh_law = f->law;
+        }
     }
     /* faces of each cell, compressed rows */
     m->cell_face_ptr = calloc((size_t)m->n_cells + 1, sizeof(int));
