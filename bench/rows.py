@@ -18,8 +18,9 @@ pole on periodic sides, 160 x 80 cells (4 m across, 2 m of snow, 2.5 cm cells). 
 reference is SciPy's sparse LU (`spsolve`) of a linear system of the same size and
 pattern, assembled in Python: one unknown per free cell, a face to each neighbour across
 the slope (periodic) and up the pack, the ground under the first row, the pole's cells
-held. Both times are of the whole job: avanet's run from the design file to the result,
-SciPy's assembly and solve.
+held. Both times are of the whole job: avanet's run from the design file to the result
+(process start included), SciPy's assembly and solve; each the best of five, both on
+one BLAS thread.
 """
 import json
 import math
@@ -114,14 +115,15 @@ def scipy_pole(n2=160, n3=80, pole=(76, 84)):
     return time.monotonic() - t0, time.process_time() - c0, time.process_time() - c1
 
 
-def run(binary, design):
+def run(binary, design, env=None):
     """Runs one design; returns (result, wall seconds, peak RSS in MiB of the child)."""
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
         json.dump(design, f)
         path = f.name
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
-    out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True, text=True)
+    out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True, text=True,
+                         env=env)
     wall = time.monotonic() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:  # a failed run (exit 3) still writes its result
@@ -152,13 +154,20 @@ def main():
         if k in args:
             opt[k] = args[args.index(k) + 1]
     if "--scipy" in args:
-        best = None
-        for _ in range(5):  # the best of five: the machine is shared
-            r, wall, rss = run(binary, pole_scene())
-            ref = scipy_pole()
-            cur = (run.cpu_s, wall, ref)
-            best = cur if best is None or cur[0] < best[0] else best
-        cpu, wall, (ref_wall, ref_cpu, ref_solve) = best
+        # Both sides on one BLAS thread: avanet runs one by default, and numpy's OpenBLAS
+        # (loaded with scipy, after this) would otherwise add its threads' spinning to the
+        # Python process's CPU time. avanet keeps the caller's environment.
+        child_env = dict(os.environ)
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+        runs, refs = [], []
+        for _ in range(5):  # the best of five of each: the machine is shared
+            r, wall, rss = run(binary, pole_scene(), child_env)
+            runs.append((run.cpu_s, wall))
+            refs.append(scipy_pole())
+        cpu, wall = min(runs)
+        ref_wall = min(x[0] for x in refs)
+        ref_cpu = min(x[1] for x in refs)
+        ref_solve = min(x[2] for x in refs)
         print(f"linear pole scene {r['numerics']['cells'][0]} x {r['numerics']['cells'][1]} "
               f"(status {r['status']}), CPU s, best of 5: avanet's whole run {cpu:.3f} "
               f"(wall {wall:.3f}); SciPy assembly + spsolve {ref_cpu:.3f} (wall {ref_wall:.3f}), "
