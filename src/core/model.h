@@ -172,11 +172,12 @@ static inline double av_cell_x3(const av_model *m, int c) {
 
 /* Distance of a face whose no-slip side is a wall (a pole's side, a net section's edge)
  * lying free_gap from the free cell's centre, the cells' centres being centre_gap apart:
- * the centre distance scaled to the wall, kept between a quarter and the whole of it so
- * that a wall just beside a free centre cannot make the face arbitrarily stiff. */
+ * the centre distance scaled to the wall, kept between a quarter of it (a wall just beside
+ * a free centre cannot make the face arbitrarily stiff) and 1.25 times it (a blocked cell
+ * whose centre lies up to a quarter of a cell outside the pole, poles.c). */
 static inline double av_wall_dist(double dist, double free_gap, double centre_gap) {
     double d = dist * free_gap / centre_gap;
-    return d < 0.25 * dist ? 0.25 * dist : d > dist ? dist : d;
+    return d < 0.25 * dist ? 0.25 * dist : d > 1.25 * dist ? 1.25 * dist : d;
 }
 
 /* --- snow.c: shear faces --- */

@@ -680,6 +680,36 @@ static void test_sections_narrower_than_cells_hold_their_cell(void **state) {
     }
 }
 
+/* A pole's force grows with its width without a jump where its side crosses a row of cell
+ * centres (poles.c): poles_only at 0.05 m cells, whose 1 m axis puts the side of a 0.15 m
+ * pole on the centres at 0.925 and 1.075 m. With the face distance floored at a quarter of
+ * a cell and only the centres within the width blocked, 0.1499 m held 2.8 % less than
+ * 0.1501 m, and from 0.2251 to 0.2499 m the force did not grow at all. */
+static void test_pole_force_grows_with_its_width(void **state) {
+    (void)state;
+    const double widths[] = {0.148, 0.1499, 0.1501, 0.152, 0.2249, 0.2251, 0.2375, 0.2499};
+    double f[8];
+    for (int i = 0; i < 8; i++) {
+        cJSON *d = load("cases/reference/poles_only.json");
+        cJSON *poles = cJSON_GetObjectItem(section(d, "structure"), "poles");
+        for (int p = 0; p < cJSON_GetArraySize(poles); p++)
+            set_number(cJSON_GetArrayItem(poles, p), "width_m", widths[i]);
+        set_number(section(d, "simulation"), "cell_m", 0.05);
+        av_scene s;
+        av_result r;
+        solve(d, &s, &r);
+        assert_int_equal(r.status, AV_STATUS_OK);
+        f[i] = r.summary.structure_force_n;
+        av_result_release(&r);
+        av_scene_release(&s);
+        cJSON_Delete(d);
+    }
+    for (int i = 1; i < 8; i++)
+        assert_true(f[i] > f[i - 1]);
+    assert_true(f[2] / f[1] - 1.0 < 1e-3); /* across the row of centres */
+    assert_true(f[7] / f[5] - 1.0 > 1e-3); /* 0.2251 to 0.2499 m still grows */
+}
+
 /* The node nearest a cell is found again each step, at the nodes' present positions. When
  * the net's deflection makes that another node, one that lies upstream of the cell's front,
  * a cell the net holds stays held, by its new node (it flowed on through the mesh before);
@@ -840,6 +870,7 @@ int main(void) {
         cmocka_unit_test(test_contact_front_on_node),
         cmocka_unit_test(test_contact_shares_are_section_areas),
         cmocka_unit_test(test_sections_narrower_than_cells_hold_their_cell),
+        cmocka_unit_test(test_pole_force_grows_with_its_width),
         cmocka_unit_test(test_periodic_row_holds_the_whole_pack),
         cmocka_unit_test(test_periodic_row_spans_alike),
         cmocka_unit_test(test_held_cell_stays_held_when_its_node_changes),
