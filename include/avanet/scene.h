@@ -191,6 +191,26 @@ typedef struct av_hooks {
 int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r);
 
 /**
+ * The net's state a related run left, to start a solve from (av_solve_from): its
+ * n_nodes nodes' initial positions and the positions they ended at, m.
+ */
+typedef struct av_net_start {
+    int n_nodes;
+    const double (*initial_m)[3];
+    const double (*nodes_m)[3];
+} av_net_start;
+
+/**
+ * av_solve(), the first creep step's equilibrium iterated from the net's positions in
+ * *start instead of its initial shape (the error estimate's companion starts from the
+ * run's net: the same net over a coarser grid). The equilibrium is the same; only the
+ * iterations to it change. start is ignored when NULL, when its net is not this scene's
+ * (another node count or initial shape) and for the dynamic integrator.
+ */
+int av_solve_from(const av_scene *s, const av_hooks *hooks, const av_net_start *start,
+                  av_result *r);
+
+/**
  * The explicit steps the dynamic integrator would take over a validated scene: *step_s
  * gets its stable step (the bound of src/core/dynamic.c on the model at rest, mass
  * scaling included), *steps their number over the duration. Builds the model, does not

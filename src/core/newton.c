@@ -393,12 +393,10 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         rc = AV_ENOMEM;
         goto cleanup;
     }
-    rc = tangent_pattern(m, w);
-    if (rc != AV_OK) goto cleanup;
     rc = av_dof_residual(m, w->x, w->r, w->cell_f);
     if (rc != AV_OK) goto cleanup;
     double lambda = AV_NEWTON_LAMBDA0, target = tol * m->force_scale;
-    double rnorm = norm2(w->r, n), p_now = potential(m);
+    double rnorm = norm2(w->r, n), p_now = 0.0;
     rc = AV_ENOCONV;
     for (long it = 0; it < AV_NEWTON_MAX_ITER; it++) {
         *max_residual = norm_max(w->r, n);
@@ -409,6 +407,16 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         if (av_progress_poll(m, 0.0) != AV_OK) {
             rc = AV_ECANCEL;
             break;
+        }
+        if (it == 0) {
+            /* only a step that iterates needs the pattern and the potential: most creep
+             * steps start from a warm start that is already an equilibrium */
+            int prc = tangent_pattern(m, w);
+            if (prc != AV_OK) {
+                rc = prc;
+                break;
+            }
+            p_now = potential(m);
         }
         ++*iterations;
         int src = tangent_factor(m, w, lambda);

@@ -83,11 +83,13 @@ static double max_abs(const double *r, int n) {
     return mx;
 }
 
-/* Warm start: the last accepted increments, scaled to the new step length. */
+/* Warm start: the last accepted increments, scaled to the new step length. The first step
+ * iterates from the net's trial the model holds: its initial shape, or the positions a
+ * related run left (av_solve_from). */
 static void warm_start(av_model *m, av_work *w, double ratio) {
     for (int c = 0; c < m->n_cells; c++)
         m->du[c] = ratio * m->du_last[c];
-    if (m->has_net) {
+    if (m->has_net && m->steps_done > 0) {
         for (int j = 0; j < m->net.n_nodes; j++)
             for (int k = 0; k < 3; k++)
                 m->dx[j][k] = ratio * m->dx_last[j][k];

@@ -310,7 +310,30 @@ static int run_steps(av_model *m, av_work *w, const av_hooks *hooks, av_result *
     return rc;
 }
 
+/* The first step's trial from a related run's net (av_solve_from): the increments of the
+ * free nodes to the positions it ended at, when it is this scene's net. quasistatic.c
+ * iterates the first step from the trial the model holds. */
+static void start_net(av_model *m, const av_net_start *start) {
+    const av_net *net = &m->net;
+    if (!start || !m->has_net || m->scene->integrator != AV_INTEGRATOR_QUASI_STATIC ||
+        start->n_nodes != net->n_nodes || !start->initial_m || !start->nodes_m)
+        return;
+    for (int j = 0; j < net->n_nodes; j++)
+        for (int k = 0; k < 3; k++)
+            if (!(fabs(start->initial_m[j][k] - net->x0[j][k]) <= 1e-9) ||
+                !isfinite(start->nodes_m[j][k]))
+                return; /* another net */
+    for (int j = 0; j < net->n_nodes; j++)
+        for (int k = 0; k < 3; k++)
+            m->dx[j][k] = net->fixed[j] ? 0.0 : start->nodes_m[j][k] - net->x0[j][k];
+}
+
 int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
+    return av_solve_from(s, hooks, NULL, r);
+}
+
+int av_solve_from(const av_scene *s, const av_hooks *hooks, const av_net_start *start,
+                  av_result *r) {
     double t_start = av_now(), dt_last = 0.0;
     memset(r, 0, sizeof *r);
     r->numerics.n_theta = s->n_theta;
@@ -352,6 +375,7 @@ int av_solve(const av_scene *s, const av_hooks *hooks, av_result *r) {
         add_message(r, why);
         record_history(r, &m, 0.0);
     } else {
+        start_net(&m, start);
         rc = run_steps(&m, &w, hooks, r, &dt_last);
         if (rc != AV_OK) {
             if (rc != AV_ECANCEL) r->status = AV_STATUS_FAILED;

@@ -119,7 +119,13 @@ int av_estimate_errors(const av_scene *s, const av_result *r, const av_hooks *ho
                      s->cell_m, av_estimate_ratio(s) * s->cell_m, MIN_RATIO);
         return AV_OK;
     }
-    int rc = av_solve(&c, hooks, &cr);
+    /* the companion holds the same net over coarser cells and steps: its first step starts
+     * from the run's net, not from the unstressed shape, where the net's wires go taut one
+     * after another over hundreds of Newton iterations (the example: 292 in the
+     * companion's first step, 82 from the run's net). The equilibrium is the same. */
+    av_net_start start = {r->net.n_nodes, (const double(*)[3])r->net.initial_nodes_m,
+                          (const double(*)[3])r->net.nodes_m};
+    int rc = av_solve_from(&c, hooks, r->net.n_nodes > 0 ? &start : NULL, &cr);
     est->companion_s = cr.numerics.wall_s;
     if (rc == AV_ECANCEL || rc == AV_ENOMEM) {
         av_result_release(&cr);

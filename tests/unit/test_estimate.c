@@ -122,7 +122,9 @@ static cJSON *at(const cJSON *d, const char *accuracy, double cell_m, double ste
 
 /* two_span at standard: with the estimate the run's figures are those without it (to the
  * last bit), and each relative error is |f_h - f_2h| / |f_h| (order 1) with f_2h from the
- * same design run at 0.1 m and 3600 s, the companion's knobs. */
+ * same design run at 0.1 m and 3600 s, the companion's knobs: to 1e-9 of f_2h, not to the
+ * last bit, since the companion iterates its first step from the run's net (the same
+ * equilibrium, reached by other iterations; measured 2e-14). */
 static void test_companion_is_the_coarser_run(void **state) {
     (void)state;
     cJSON *d = load("cases/reference/two_span.json");
@@ -152,7 +154,7 @@ static void test_companion_is_the_coarser_run(void **state) {
         assert_true(num(f, "order") == 1.0);
         assert_true(cJSON_IsFalse(cJSON_GetObjectItemCaseSensitive(f, "observed")));
         double expect = fabs(fh[i] - f2h[i]) / fh[i];
-        assert_true(fabs(num(f, "relative") - expect) <= 1e-12 * fmax(expect, 1e-300));
+        assert_true(fabs(num(f, "relative") - expect) * fh[i] <= 1e-9 * f2h[i]);
     }
     assert_true(cJSON_IsNull(estimate_of(without)));
     cJSON_Delete(coarse);
