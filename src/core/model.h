@@ -246,6 +246,10 @@ void av_sparse_free(av_sparse *s);
 void av_sparse_pattern_begin(av_sparse *s, int n);
 int av_sparse_pattern_add(av_sparse *s, int i, int j);
 int av_sparse_pattern_end(av_sparse *s);
+/* A key the caller gives the pattern it built (after pattern_end), to know it again
+ * without building it: keyed says whether s holds the pattern of n unknowns given key. */
+void av_sparse_set_key(av_sparse *s, unsigned long long key);
+int av_sparse_keyed(const av_sparse *s, int n, unsigned long long key);
 void av_sparse_zero(av_sparse *s);
 int av_sparse_add(av_sparse *s, int i, int j, double v);
 int av_sparse_factor(av_sparse *s);

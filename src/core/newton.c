@@ -15,6 +15,12 @@
  * does. A step that cannot be made to converge ends with AV_ENOCONV, and the caller falls
  * back to dynamic relaxation (relax.h) from the best state found.
  *
+ * Where the tangent's full step is not acceptable, the wires it would stretch from slack
+ * past their rest length are predicted taut (predict_taut below) and the step solved again:
+ * the tension-only wire (54) linearised on its taut branch. The residual, the potential and
+ * the acceptance of a step are those of the equations as they are: only the direction
+ * changes, not the equilibrium.
+ *
  * The paper stencil's residual has no symmetric Jacobian; for it each iteration first tries
  * a step on that Jacobian, by GMRES preconditioned with the factor above (below).
  */
@@ -66,20 +72,43 @@ static void add_pair(entry_fn f, void *ctx, const av_model *m, int a, int b, dou
     }
 }
 
+/* The faces' stiffness of the last assembly within one solve: a linear bond's tangent
+ * depends on its state at the step's start and the step (fixed within the solve), not on
+ * the trial's strain, so it is computed once (the tangent took as long to assemble as to
+ * factor on the example). */
+typedef struct face_cache {
+    double *k; /* per face */
+    int valid;
+} face_cache;
+
 /* The tangent's entries to f; pattern: every coupling the solve can meet, those of slack
  * wires and slipping bases too (their values are of no use then), since a wire goes taut and
- * a base sticks again from one trial to the next while the pattern stays. */
-static void visit_tangent(av_model *m, entry_fn f, void *ctx, int pattern) {
+ * a base sticks again from one trial to the next while the pattern stays. taut (NULL: none)
+ * marks slack wires the step is to treat as taut (predict_taut below): their axial
+ * stiffness, no geometric one (they carry no tension). */
+static void visit_tangent(av_model *m, entry_fn f, void *ctx, int pattern,
+                          const unsigned char *taut_too, face_cache *fk) {
     for (int i = 0; i < m->n_faces; i++) {
         av_face *fc = &m->faces[i];
         double sigma[2], t[2][2];
-        if (fc->kind == AV_FACE_GROUND && ((fc->slipping && !pattern) || m->blocked[fc->a]))
-            continue;
-        av_point_trial(&m->laws[fc->law], &fc->pt, fc->d12, fc->d13, m->dt, sigma, t);
-        int nn = fc->kind == AV_FACE_UP || fc->kind == AV_FACE_GROUND;
-        double k = fc->area_m2 * fabs(t[nn][nn]) / (2.0 * fc->dist_m);
+        if (fc->kind == AV_FACE_GROUND && m->blocked[fc->a]) continue;
+        /* a pattern needs no value, a slipping base has none; both still give their
+         * entries, so that the values come in the pattern's order (sparse.c) */
+        double k = 0.0;
+        if (!pattern) {
+            if (fk && fk->valid && m->laws[fc->law].ice.exponent == 1.0) {
+                k = fk->k[i];
+            } else {
+                av_point_trial(&m->laws[fc->law], &fc->pt, fc->d12, fc->d13, m->dt, sigma, t);
+                int nn = fc->kind == AV_FACE_UP || fc->kind == AV_FACE_GROUND;
+                k = fc->area_m2 * fabs(t[nn][nn]) / (2.0 * fc->dist_m);
+                if (fk) fk->k[i] = k;
+            }
+            if (fc->kind == AV_FACE_GROUND && fc->slipping) k = 0.0;
+        }
         add_pair(f, ctx, m, fc->a, fc->b, k);
     }
+    if (fk && !pattern) fk->valid = 1;
     if (!m->has_net) return;
     const av_net *net = &m->net;
     for (int w = 0; w < net->n_wires; w++) {
@@ -88,12 +117,12 @@ static void visit_tangent(av_model *m, entry_fn f, void *ctx, int pattern) {
         av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
         double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         double l = sqrt(l2);
-        int taut = l > net->l0_m[w];
-        if (!taut && !pattern) continue; /* slack: no stiffness */
+        int taut = l > net->l0_m[w] || (taut_too && taut_too[w] == 1);
         double ka = taut ? net->es_n[w] / net->l0_m[w] : 0.0, kg = taut ? m->tension[w] / l : 0.0;
         for (int r = 0; r < 3; r++)
             for (int c = r; c < 3; c++) {
-                /* a slack wire may fold to zero length: no direction, no stiffness */
+                /* a slack wire has no stiffness (it may fold to zero length: no direction),
+                 * its zeros keep the pattern's order */
                 double v = taut ? (ka - kg) * d[r] * d[c] / l2 + (r == c ? kg : 0.0) : 0.0;
                 int ia = m->node_dof[a][r], ib = m->node_dof[b][r];
                 int ja = m->node_dof[a][c], jb = m->node_dof[b][c];
@@ -123,21 +152,52 @@ static void value_entry(void *ctx, int i, int j, double v) {
     if (av_sparse_add(as->s, i, j, v) != AV_OK) as->err = AV_ENOCONV;
 }
 
-/* The pattern of every coupling the solve can meet (the unknowns and their couplings
- * change only with the contacts, between solves), analysed if it is new. */
-static int tangent_pattern(av_model *m, av_work *w) {
-    if (!w->sparse && !(w->sparse = av_sparse_new())) return AV_ENOMEM;
-    assembly as = {w->sparse, AV_OK};
-    av_sparse_pattern_begin(as.s, m->n_dof);
-    visit_tangent(m, pattern_entry, &as, 1);
-    return as.err != AV_OK ? as.err : av_sparse_pattern_end(as.s);
+/* FNV-1a of n bytes into h. */
+static unsigned long long fnv(unsigned long long h, const void *p, size_t n) {
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ b[i]) * 1099511628211ULL;
+    return h;
 }
 
-/* Assemble and factor K + lambda D at the current trial. */
-static int tangent_factor(av_model *m, av_work *w, double lambda) {
+/* What the pattern depends on: the unknowns each cell moves with and their weights (a
+ * face's couplings), and the nodes' unknowns (the wires'). The faces and wires are those
+ * of the scene. */
+static unsigned long long pattern_key(const av_model *m) {
+    unsigned long long h = fnv(14695981039346656037ULL, &m->n_dof, sizeof m->n_dof);
+    for (int c = 0; c < m->n_cells; c++) {
+        int dof[AV_TIE_MAX];
+        double wt[AV_TIE_MAX];
+        int n = av_cell_dofs(m, c, dof, wt);
+        h = fnv(h, &n, sizeof n);
+        h = fnv(h, dof, sizeof(int) * (size_t)n);
+        h = fnv(h, wt, sizeof(double) * (size_t)n);
+    }
+    if (m->has_net) h = fnv(h, m->node_dof, sizeof *m->node_dof * (size_t)m->net.n_nodes);
+    return h;
+}
+
+/* The pattern of every coupling the solve can meet (the unknowns and their couplings
+ * change only with the contacts, between solves), analysed if it is new; built only when
+ * its key differs from the one held (building it cost as much as a factorisation). */
+static int tangent_pattern(av_model *m, av_work *w) {
+    if (!w->sparse && !(w->sparse = av_sparse_new())) return AV_ENOMEM;
+    unsigned long long key = pattern_key(m);
+    if (av_sparse_keyed(w->sparse, m->n_dof, key)) return AV_OK;
+    assembly as = {w->sparse, AV_OK};
+    av_sparse_pattern_begin(as.s, m->n_dof);
+    visit_tangent(m, pattern_entry, &as, 1, NULL, NULL);
+    int rc = as.err != AV_OK ? as.err : av_sparse_pattern_end(as.s);
+    if (rc == AV_OK) av_sparse_set_key(as.s, key);
+    return rc;
+}
+
+/* Assemble and factor K + lambda D at the current trial (taut_too, fk: see visit_tangent). */
+static int tangent_factor(av_model *m, av_work *w, double lambda, const unsigned char *taut_too,
+                          face_cache *fk) {
     assembly as = {w->sparse, AV_OK};
     av_sparse_zero(as.s);
-    visit_tangent(m, value_entry, &as, 0);
+    visit_tangent(m, value_entry, &as, 0, taut_too, fk);
     av_dof_stiffness(m, w->x, w->k);
     for (int i = 0; i < m->n_dof; i++)
         value_entry(&as, i, i, lambda * w->k[i]);
@@ -150,6 +210,59 @@ static int tangent_apply(const av_model *m, av_work *w, const double *r, double 
     for (int i = 0; rc == AV_OK && i < m->n_dof; i++)
         if (!isfinite(step[i])) rc = AV_ENOCONV;
     return rc;
+}
+
+/* A wire slack at the trial has no stiffness in the tangent, and a step that stretches it
+ * past its rest length meets the steel's whole axial stiffness: the line search then cuts
+ * the step to a few per cent, and the net's wires go taut a handful per iteration (the
+ * example's first creep step took 330 iterations, the potential along the step rising
+ * steeply past the first wires to go taut). So the step is predicted: the wires slack at
+ * the trial that the step would stretch past their rest length are taken as taut in the
+ * linear model, which is then exact for them to first order — axial stiffness E S / l0
+ * along their present direction n, and the force E S / l0 (l - l0) n (compressive, l < l0)
+ * that a taut wire of their length would exert, added to the residual r of the step's
+ * right-hand side only: the model lets them lengthen freely up to l0 and resist beyond.
+ * The step is solved again with them, and so on while more wires join (the set only
+ * grows, so it cannot cycle), at most AV_NEWTON_PREDICT times. The residual, the
+ * potential and the line search are those of the true, tension-only wires: only the
+ * direction changes, and the equilibrium is the same. */
+#define AV_NEWTON_PREDICT 8
+
+/* Marks in taut_too the wires slack at the trial that step stretches past l0, and adds
+ * the force of every marked wire to rhs (which holds r); returns how many it marked. */
+static int predict_taut(const av_model *m, const double *step, unsigned char *taut_too, double *rhs,
+                        int drop) {
+    const av_net *net = &m->net;
+    int added = 0;
+    for (int w = 0; w < net->n_wires; w++) {
+        int a = net->wire[w][0], b = net->wire[w][1];
+        double d[3], d1[3];
+        av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
+        for (int c = 0; c < 3; c++) {
+            int ia = m->node_dof[a][c], ib = m->node_dof[b][c];
+            d1[c] = d[c] + (ib >= 0 ? step[ib] : 0.0) - (ia >= 0 ? step[ia] : 0.0);
+        }
+        double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), l0 = net->l0_m[w];
+        if (l > l0 || !(l > 0.0)) continue; /* taut already, or folded: no direction */
+        double ext = l - l0;
+        for (int c = 0; c < 3; c++)
+            ext += (d1[c] - d[c]) * d[c] / l;
+        if (drop && taut_too[w] == 1 && ext < 0.0) {
+            taut_too[w] = 2;
+            added++;
+        } else if (!taut_too[w] && sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]) > l0) {
+            taut_too[w] = 1;
+            added++;
+        }
+        if (taut_too[w] != 1) continue;
+        double t = net->es_n[w] / l0 * (l - l0);
+        for (int c = 0; c < 3; c++) {
+            int ia = m->node_dof[a][c], ib = m->node_dof[b][c];
+            if (ia >= 0) rhs[ia] += t * d[c] / l;
+            if (ib >= 0) rhs[ib] -= t * d[c] / l;
+        }
+    }
+    return added;
 }
 
 static double norm2(const double *r, int n) {
@@ -360,13 +473,16 @@ static double potential(av_model *m) {
  * base that starts to slip, a wire that goes slack), and the tangent's step, judged by the
  * potential, copes with those better: over the property test's 200 designs, accepting it
  * at any damping ended 7 runs failed instead of 1. */
-enum { AV_STEP_DESCENDS, AV_STEP_HALVED_AT_MOST_ONCE };
+enum { AV_STEP_DESCENDS, AV_STEP_HALVED_AT_MOST_ONCE, AV_STEP_FULL };
 
 /* Backtrack along step from x0 until the step is acceptable; returns 1 with the accepted
  * state in w->x, w->r, its residual norm in rnew and its potential in p_now. */
 static int backtrack(av_model *m, av_work *w, const double *x0, const double *step, double slope,
                      int rule, double rnorm, double *rnew, double *p_now) {
-    int n = m->n_dof, tries = rule == AV_STEP_HALVED_AT_MOST_ONCE ? 2 : AV_NEWTON_BACKTRACK;
+    int n = m->n_dof;
+    int tries = rule == AV_STEP_FULL                  ? 1
+                : rule == AV_STEP_HALVED_AT_MOST_ONCE ? 2
+                                                      : AV_NEWTON_BACKTRACK;
     for (int k = 0; k < tries; k++) {
         double alpha = ldexp(1.0, -k);
         for (int i = 0; i < n; i++)
@@ -374,7 +490,7 @@ static int backtrack(av_model *m, av_work *w, const double *x0, const double *st
         if (av_dof_residual(m, w->x, w->r, w->cell_f) != AV_OK) continue;
         double r = norm2(w->r, n), pnew = potential(m);
         if (r < (1.0 - 0.5 * alpha) * rnorm ||
-            (rule == AV_STEP_DESCENDS && pnew <= *p_now - 1e-4 * alpha * slope)) {
+            (rule != AV_STEP_HALVED_AT_MOST_ONCE && pnew <= *p_now - 1e-4 * alpha * slope)) {
             *rnew = r;
             *p_now = pnew;
             return 1;
@@ -389,7 +505,14 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
     krylov kr = {0};
     double *step = malloc(sizeof(double) * (size_t)(n + 1));
     double *x0 = malloc(sizeof(double) * (size_t)(n + 1));
-    if (!step || !x0 || (paper && krylov_init(&kr, n) != AV_OK)) {
+    double *rhs = malloc(sizeof(double) * (size_t)(n + 1));
+    double *plain = malloc(sizeof(double) * (size_t)(n + 1));
+    face_cache fk = {malloc(sizeof(double) * (size_t)(m->n_faces + 1)), 0};
+    /* the paper stencil's steps go through GMRES on the tangent's factor: no prediction */
+    int predict = m->has_net && m->net.n_wires > 0 && !paper;
+    unsigned char *taut_too = predict ? malloc((size_t)m->net.n_wires) : NULL;
+    if (!step || !x0 || !rhs || !plain || !fk.k || (predict && !taut_too) ||
+        (paper && krylov_init(&kr, n) != AV_OK)) {
         rc = AV_ENOMEM;
         goto cleanup;
     }
@@ -419,7 +542,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             p_now = potential(m);
         }
         ++*iterations;
-        int src = tangent_factor(m, w, lambda);
+        int src = tangent_factor(m, w, lambda, NULL, &fk);
         if (src == AV_OK) src = tangent_apply(m, w, w->r, step);
         if (src == AV_ENOMEM) {
             rc = src;
@@ -445,6 +568,51 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
                 accepted = backtrack(m, w, x0, kr.step, 0.0, AV_STEP_HALVED_AT_MOST_ONCE, rnorm,
                                      &rnew, &p_now);
         }
+        if (taut_too && src == AV_OK && slope > 0.0 && it + 1 < AV_NEWTON_MAX_ITER) {
+            /* the tangent's full step first: where it is acceptable, as near an equilibrium,
+             * no wire needs predicting */
+            accepted = backtrack(m, w, x0, step, slope, AV_STEP_FULL, rnorm, &rnew, &p_now);
+            if (!accepted) {
+                /* back to the trial at x0, whose tangent the predictions extend; each
+                 * prediction is one more factorisation, counted as an iteration (the cap
+                 * bounds the work) */
+                memcpy(w->x, x0, sizeof(double) * (size_t)n);
+                av_dof_residual(m, w->x, w->r, w->cell_f);
+                memcpy(plain, step, sizeof(double) * (size_t)n);
+                memset(taut_too, 0, (size_t)m->net.n_wires);
+                int predicted = 0, prc = AV_OK, drop = 0;
+                for (int q = 0; prc == AV_OK && q < AV_NEWTON_PREDICT; q++) {
+                    memcpy(rhs, w->r, sizeof(double) * (size_t)n);
+                    if (predicted && !drop && dot(step, w->r, n) <= 0.0) drop = 1;
+                    if (predict_taut(m, step, taut_too, rhs, drop) == 0 ||
+                        it + 1 >= AV_NEWTON_MAX_ITER) {
+                        if (drop || !predicted || dot(step, w->r, n) > 0.0) break;
+                        drop = 1;
+                        memcpy(rhs, w->r, sizeof(double) * (size_t)n);
+                        if (predict_taut(m, step, taut_too, rhs, drop) == 0 ||
+                            it + 1 >= AV_NEWTON_MAX_ITER)
+                            break;
+                    }
+                    it++;
+                    ++*iterations;
+                    predicted = 1;
+                    prc = tangent_factor(m, w, lambda, taut_too, &fk);
+                    if (prc == AV_OK) prc = tangent_apply(m, w, rhs, step);
+                }
+                if (prc == AV_ENOMEM) {
+                    rc = prc;
+                    break;
+                }
+                double pslope = dot(step, w->r, n);
+                if (predicted && prc == AV_OK && pslope > 0.0)
+                    accepted =
+                        backtrack(m, w, x0, step, pslope, AV_STEP_DESCENDS, rnorm, &rnew, &p_now);
+                /* a predicted step that does not descend, or finds no acceptable length,
+                 * leaves the tangent's own (a descent direction: its factor is positive
+                 * definite) to backtrack along */
+                memcpy(step, plain, sizeof(double) * (size_t)n);
+            }
+        }
         if (!accepted && src == AV_OK && slope > 0.0)
             accepted = backtrack(m, w, x0, step, slope, AV_STEP_DESCENDS, rnorm, &rnew, &p_now);
         if (accepted) {
@@ -463,5 +631,9 @@ cleanup:
     krylov_free(&kr);
     free(step);
     free(x0);
+    free(rhs);
+    free(plain);
+    free(fk.k);
+    free(taut_too);
     return rc;
 }

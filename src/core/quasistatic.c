@@ -108,6 +108,8 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
         av_relax_stats rs = {0};
         double newton_residual = 0.0;
         int rc = m->n_dof > 0 ? av_newton_solve(m, w, tol, &st->newton, &newton_residual) : AV_OK;
+        /* Newton's last residual is that of w->x (and the model's trial is its state) */
+        int fresh = m->n_dof > 0 && rc == AV_OK;
         if (rc == AV_ENOCONV) rc = av_relax(&p, &o, w->x, &rs);
         st->iterations += rs.iterations;
         if (rc == AV_EUNSTABLE) {
@@ -123,7 +125,7 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
             return rc;
         }
         if (rc != AV_OK) return rc;
-        rc = av_dof_residual(m, w->x, w->r, w->cell_f);
+        rc = fresh ? AV_OK : av_dof_residual(m, w->x, w->r, w->cell_f);
         if (rc != AV_OK) return rc;
         st->max_residual = max_abs(w->r, m->n_dof) / m->force_scale;
         /* the global balance must hold as well as the local one: tighten until it does */

@@ -13,6 +13,12 @@
  * skipped (linear bonds, no ground face changing between stick and slip, the same regularisation):
  * the solve is that of a fresh factor.
  *
+ * Values are added in the order the pattern's pairs were given (the caller's visit of its
+ * couplings): each pair's place in the matrix is found once per pattern, and a value that
+ * comes in that order takes it at once; one out of order is found by bisection in its
+ * column. The caller may key a pattern (a hash of what it depends on) and skip building it
+ * while the key holds.
+ *
  * One av_sparse, with its own cholmod_common, belongs to one solver's scratch (av_work):
  * never shared between threads.
  */
@@ -26,15 +32,19 @@
 struct av_sparse {
     cholmod_common c;
     int started;
-    int n;                /* unknowns of the pattern being built or held */
-    long len, cap;        /* pairs (i <= j) collected for the next pattern */
-    int (*pair)[2];       /* pairs as (row, column), row >= column */
-    int *cp, *ci;         /* the pairs' pattern in compressed columns */
-    cholmod_sparse *a;    /* the matrix: lower triangle, sorted columns */
-    cholmod_factor *l;    /* its symbolic analysis, then its numeric factor */
-    double *factored;     /* the values l was factored from, NULL if none */
-    cholmod_dense *b, *x; /* right-hand side and solution */
-    cholmod_dense *y, *e; /* cholmod_solve2's workspace */
+    int n;                  /* unknowns of the pattern being built or held */
+    long len, cap;          /* pairs (i <= j) collected for the next pattern */
+    int (*pair)[2];         /* pairs as (row, column), row >= column */
+    int *cp, *ci;           /* the pairs' pattern in compressed columns */
+    cholmod_sparse *a;      /* the matrix: lower triangle, sorted columns */
+    cholmod_factor *l;      /* its symbolic analysis, then its numeric factor */
+    double *factored;       /* the values l was factored from, NULL if none */
+    cholmod_dense *b, *x;   /* right-hand side and solution */
+    cholmod_dense *y, *e;   /* cholmod_solve2's workspace */
+    unsigned long long key; /* the caller's key of the pattern held, if keyed */
+    int keyed;
+    long *slot;  /* slot[k]: where in a->x the k-th pair of the pattern goes */
+    long cursor; /* pairs added since av_sparse_zero */
 };
 
 av_sparse *av_sparse_new(void) {
@@ -61,12 +71,14 @@ static void drop_matrix(av_sparse *s) {
     cholmod_free_dense(&s->e, &s->c);
     free(s->factored);
     s->factored = NULL;
+    s->keyed = 0;
 }
 
 void av_sparse_free(av_sparse *s) {
     if (!s) return;
     drop_matrix(s);
     free(s->pair);
+    free(s->slot);
     free(s->cp);
     free(s->ci);
     if (s->started) cholmod_finish(&s->c);
@@ -76,6 +88,16 @@ void av_sparse_free(av_sparse *s) {
 void av_sparse_pattern_begin(av_sparse *s, int n) {
     s->n = n;
     s->len = 0;
+    s->keyed = 0;
+}
+
+int av_sparse_keyed(const av_sparse *s, int n, unsigned long long key) {
+    return s->a && s->keyed && s->n == n && s->key == key;
+}
+
+void av_sparse_set_key(av_sparse *s, unsigned long long key) {
+    s->key = key;
+    s->keyed = s->a != NULL;
 }
 
 int av_sparse_pattern_add(av_sparse *s, int i, int j) {
@@ -91,9 +113,16 @@ int av_sparse_pattern_add(av_sparse *s, int i, int j) {
     return AV_OK;
 }
 
-static int by_row(const void *pa, const void *pb) {
-    int a = *(const int *)pa, b = *(const int *)pb;
-    return (a > b) - (a < b);
+/* Sorts v[0..n) ascending: insertion, a column holds a few tens of rows at most. */
+static void sort_rows(int *v, int n) {
+    for (int i = 1; i < n; i++) {
+        int x = v[i], j = i - 1;
+        while (j >= 0 && v[j] > x) {
+            v[j + 1] = v[j];
+            j--;
+        }
+        v[j + 1] = x;
+    }
 }
 
 /* The collected pairs as compressed columns into s->cp, s->ci (sorted, unique, the diagonal
@@ -121,7 +150,7 @@ static int compress(av_sparse *s) {
     int out = 0;
     for (int col = 0, from = 0; col < n; col++) {
         int to = cp[col + 1];
-        qsort(ci + from, (size_t)(to - from), sizeof(int), by_row);
+        sort_rows(ci + from, to - from);
         cp[col] = out;
         for (int k = from; k < to; k++)
             if (k == from || ci[k] != ci[k - 1]) ci[out++] = ci[k];
@@ -131,13 +160,39 @@ static int compress(av_sparse *s) {
     return AV_OK;
 }
 
+/* Position of (row, col) in the matrix's arrays, -1 when outside the pattern. */
+static long position(const av_sparse *s, int row, int col) {
+    const int *p = s->a->p, *ri = s->a->i;
+    int lo = p[col], hi = p[col + 1] - 1;
+    while (lo <= hi) { /* the column's rows are sorted */
+        int mid = lo + (hi - lo) / 2;
+        if (ri[mid] == row) return mid;
+        if (ri[mid] < row)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+/* Where each pair of the pattern goes: values added in the order the pattern was given
+ * (the caller's usual order) take their slot at once, with no search. */
+static int place_pairs(av_sparse *s) {
+    long *slot = realloc(s->slot, sizeof(long) * (size_t)(s->len + 1));
+    if (!slot) return AV_ENOMEM;
+    s->slot = slot;
+    for (long k = 0; k < s->len; k++)
+        slot[k] = position(s, s->pair[k][0], s->pair[k][1]);
+    return AV_OK;
+}
+
 int av_sparse_pattern_end(av_sparse *s) {
     int n = s->n;
     if (compress(s) != AV_OK) return AV_ENOMEM;
     size_t nnz = (size_t)s->cp[n];
     if (s->a && (int)s->a->ncol == n && !memcmp(s->a->p, s->cp, sizeof(int) * ((size_t)n + 1)) &&
         !memcmp(s->a->i, s->ci, sizeof(int) * nnz))
-        return AV_OK; /* the pattern analysed last: its factor holds */
+        return place_pairs(s); /* the pattern analysed last: its factor holds */
     drop_matrix(s);
     s->a = cholmod_allocate_sparse((size_t)n, (size_t)n, nnz, 1, 1, -1, CHOLMOD_REAL, &s->c);
     s->b = cholmod_zeros((size_t)n, 1, CHOLMOD_REAL, &s->c);
@@ -146,29 +201,27 @@ int av_sparse_pattern_end(av_sparse *s) {
     memcpy(s->a->i, s->ci, sizeof(int) * nnz);
     memset(s->a->x, 0, sizeof(double) * nnz);
     s->l = cholmod_analyze(s->a, &s->c);
-    return s->l ? AV_OK : AV_ENOMEM;
+    if (!s->l) return AV_ENOMEM;
+    return place_pairs(s);
 }
 
 void av_sparse_zero(av_sparse *s) {
     memset(s->a->x, 0, sizeof(double) * (size_t)((int *)s->a->p)[s->n]);
+    s->cursor = 0;
 }
 
 int av_sparse_add(av_sparse *s, int i, int j, double v) {
     int row = i > j ? i : j, col = i > j ? j : i;
-    const int *p = s->a->p, *ri = s->a->i;
-    int lo = p[col], hi = p[col + 1] - 1;
-    while (lo <= hi) { /* the column's rows are sorted */
-        int mid = lo + (hi - lo) / 2;
-        if (ri[mid] == row) {
-            ((double *)s->a->x)[mid] += v;
-            return AV_OK;
-        }
-        if (ri[mid] < row)
-            lo = mid + 1;
-        else
-            hi = mid - 1;
+    long k = s->cursor;
+    if (k < s->len && s->pair[k][0] == row && s->pair[k][1] == col) {
+        s->cursor++; /* the pattern's next pair: its slot is known */
+        ((double *)s->a->x)[s->slot[k]] += v;
+        return AV_OK;
     }
-    return AV_ENOCONV; /* not in the pattern: the caller's pattern missed a coupling */
+    long at = position(s, row, col);
+    if (at < 0) return AV_ENOCONV; /* not in the pattern: the caller's pattern missed a coupling */
+    ((double *)s->a->x)[at] += v;
+    return AV_OK;
 }
 
 int av_sparse_factor(av_sparse *s) {

@@ -117,6 +117,53 @@ static void test_equal_values_keep_the_factor(void **state) {
     av_sparse_free(s);
 }
 
+/* Fills a 3 x 3 chain [[4, 1, 0], [1, 4, 1], [0, 1, 4]] whose pattern was given as
+ * (0, 1), (1, 2): in the pattern's order (each value takes its slot at once), or in
+ * another (each found by its row), the same matrix. */
+static void fill_chain(av_sparse *s, int in_order) {
+    av_sparse_zero(s);
+    if (in_order) {
+        assert_int_equal(av_sparse_add(s, 0, 1, 1.0), AV_OK);
+        assert_int_equal(av_sparse_add(s, 2, 1, 1.0), AV_OK);
+    } else {
+        assert_int_equal(av_sparse_add(s, 1, 2, 1.0), AV_OK);
+        assert_int_equal(av_sparse_add(s, 1, 0, 1.0), AV_OK);
+    }
+    for (int i = 0; i < 3; i++)
+        assert_int_equal(av_sparse_add(s, i, i, 4.0), AV_OK);
+}
+
+/* The caller's key names the pattern held until another is begun; values come in any
+ * order. */
+static void test_keys_and_any_order(void **state) {
+    (void)state;
+    av_sparse *s = av_sparse_new();
+    assert_false(av_sparse_keyed(s, 3, 42));
+    av_sparse_pattern_begin(s, 3);
+    assert_int_equal(av_sparse_pattern_add(s, 0, 1), AV_OK);
+    assert_int_equal(av_sparse_pattern_add(s, 1, 2), AV_OK);
+    assert_int_equal(av_sparse_pattern_end(s), AV_OK);
+    assert_false(av_sparse_keyed(s, 3, 42)); /* no key given */
+    av_sparse_set_key(s, 42);
+    assert_true(av_sparse_keyed(s, 3, 42));
+    assert_false(av_sparse_keyed(s, 3, 43));
+    assert_false(av_sparse_keyed(s, 4, 42));
+    double b[3] = {1, 2, 3}, x1[3], x2[3];
+    fill_chain(s, 1);
+    assert_int_equal(av_sparse_factor(s), AV_OK);
+    assert_int_equal(av_sparse_solve(s, b, x1), AV_OK);
+    fill_chain(s, 0);
+    assert_int_equal(av_sparse_factor(s), AV_OK);
+    assert_int_equal(av_sparse_solve(s, b, x2), AV_OK);
+    for (int i = 0; i < 3; i++)
+        assert_true(x1[i] == x2[i]);
+    /* 4 x1 + x2 = 1, x1 + 4 x2 + x3 = 2, x2 + 4 x3 = 3 */
+    assert_true(fabs(4 * x1[0] + x1[1] - 1) < 1e-12 && fabs(x1[1] + 4 * x1[2] - 3) < 1e-12);
+    av_sparse_pattern_begin(s, 3);
+    assert_false(av_sparse_keyed(s, 3, 42)); /* a new pattern is being given */
+    av_sparse_free(s);
+}
+
 static void test_errors(void **state) {
     (void)state;
     av_sparse *s = av_sparse_new();
@@ -151,6 +198,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_solves_as_dense_cholesky),
         cmocka_unit_test(test_equal_values_keep_the_factor),
+        cmocka_unit_test(test_keys_and_any_order),
         cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests_name("sparse", tests, NULL, NULL);
