@@ -164,6 +164,49 @@ static void test_companion_is_the_coarser_run(void **state) {
     cJSON_Delete(d);
 }
 
+/* av_solve_from: two_span at draft started from its own run's net reaches the same
+ * equilibrium (figures to 1e-6) in fewer iterations; started from another net's state (one
+ * node fewer), or with none, it is av_solve to the last bit. */
+static void test_solve_from_the_run_net(void **state) {
+    (void)state;
+    cJSON *d = load("cases/reference/two_span.json");
+    set(sim_of(d), "accuracy", cJSON_CreateString("draft"));
+    av_errors e;
+    av_errors_init(&e);
+    av_scene sc;
+    assert_int_equal(av_design_from_json(d, &sc, &e), AV_OK);
+    av_errors_free(&e);
+    av_result r = {0}, from = {0}, other = {0}, none = {0};
+    assert_int_equal(av_solve(&sc, NULL, &r), AV_OK);
+    assert_int_equal(r.status, AV_STATUS_OK);
+    assert_true(r.net.n_nodes > 1);
+    av_net_start start = {r.net.n_nodes, (const double(*)[3])r.net.initial_nodes_m,
+                          (const double(*)[3])r.net.nodes_m};
+    assert_int_equal(av_solve_from(&sc, NULL, &start, &from), AV_OK);
+    double f[AV_HEADLINES], g[AV_HEADLINES];
+    av_result_headlines(&r, f);
+    av_result_headlines(&from, g);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        assert_true(fabs(f[i] - g[i]) <= 1e-6 * fabs(f[i]));
+    assert_true(from.numerics.iterations < r.numerics.iterations);
+    start.n_nodes--;
+    assert_int_equal(av_solve_from(&sc, NULL, &start, &other), AV_OK);
+    assert_int_equal(av_solve_from(&sc, NULL, NULL, &none), AV_OK);
+    av_result_headlines(&other, g);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        assert_true(f[i] == g[i]);
+    av_result_headlines(&none, g);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        assert_true(f[i] == g[i]);
+    assert_true(other.numerics.iterations == r.numerics.iterations);
+    av_result_release(&r);
+    av_result_release(&from);
+    av_result_release(&other);
+    av_result_release(&none);
+    av_scene_release(&sc);
+    cJSON_Delete(d);
+}
+
 /* The companion's cells stay no wider than the smallest section: two_span at standard
  * (0.15 m sections and poles, 0.05 m cells) coarsens by 2; the example (0.08 m sections)
  * by 1.6, time step alike; with 0.07 m cells the ratio would be 1.14, too close to 1, and
@@ -295,6 +338,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_per_preset),
         cmocka_unit_test(test_companion_is_the_coarser_run),
+        cmocka_unit_test(test_solve_from_the_run_net),
         cmocka_unit_test(test_companion_stays_within_the_sections),
         cmocka_unit_test(test_progress_over_both_solves),
         cmocka_unit_test(test_estimate_against_converged),
