@@ -192,13 +192,14 @@ static int tangent_pattern(av_model *m, av_work *w) {
     return rc;
 }
 
-/* Assemble and factor K + lambda D at the current trial (taut_too, fk: see visit_tangent). */
+/* Assemble and factor K + lambda D at the current trial (taut_too, fk: see visit_tangent);
+ * same_d: D is that of the last call (the same trial), in w->k. */
 static int tangent_factor(av_model *m, av_work *w, double lambda, const unsigned char *taut_too,
-                          face_cache *fk) {
+                          face_cache *fk, int same_d) {
     assembly as = {w->sparse, AV_OK};
     av_sparse_zero(as.s);
     visit_tangent(m, value_entry, &as, 0, taut_too, fk);
-    av_dof_stiffness(m, w->x, w->k);
+    if (!same_d) av_dof_stiffness(m, w->x, w->k);
     for (int i = 0; i < m->n_dof; i++)
         value_entry(&as, i, i, lambda * w->k[i]);
     return as.err != AV_OK ? as.err : av_sparse_factor(as.s);
@@ -542,7 +543,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             p_now = potential(m);
         }
         ++*iterations;
-        int src = tangent_factor(m, w, lambda, NULL, &fk);
+        int src = tangent_factor(m, w, lambda, NULL, &fk, 0);
         if (src == AV_OK) src = tangent_apply(m, w, w->r, step);
         if (src == AV_ENOMEM) {
             rc = src;
@@ -596,7 +597,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
                     it++;
                     ++*iterations;
                     predicted = 1;
-                    prc = tangent_factor(m, w, lambda, taut_too, &fk);
+                    prc = tangent_factor(m, w, lambda, taut_too, &fk, 1); /* x0's D */
                     if (prc == AV_OK) prc = tangent_apply(m, w, rhs, step);
                 }
                 if (prc == AV_ENOMEM) {
