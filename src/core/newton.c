@@ -15,8 +15,9 @@
  * does. A step that cannot be made to converge ends with AV_ENOCONV, and the caller falls
  * back to dynamic relaxation (relax.h) from the best state found.
  *
- * Where the tangent's full step is not acceptable, the wires it would stretch from slack
- * past their rest length are predicted taut (predict_taut below) and the step solved again:
+ * Where the tangent's full step is not acceptable, and a slack wire goes taut early in it,
+ * the wires it would stretch past their rest length are predicted taut (predict_taut below)
+ * and the step solved again:
  * the tension-only wire (54) linearised on its taut branch. The residual, the potential and
  * the acceptance of a step are those of the equations as they are: only the direction
  * changes, not the equilibrium.
@@ -264,6 +265,36 @@ static int predict_taut(const av_model *m, const double *step, unsigned char *ta
         }
     }
     return added;
+}
+
+/* The least fraction of step at which a wire slack at the trial reaches its rest length
+ * (1 if none does): |d + t e| = l0 for the wire's vector d and the change e the step makes
+ * to it. The prediction pays where the line search would cut the step short, where a wire
+ * goes taut within its first AV_NEWTON_PREDICT_BEFORE; a step whose first such wire comes
+ * later is left to the line search (on the hard case stiff_net_5cm_mesh, 246 iterations
+ * instead of 344; the example alike). */
+#define AV_NEWTON_PREDICT_BEFORE 0.25
+
+static double first_taut(const av_model *m, const double *step) {
+    const av_net *net = &m->net;
+    double first = 1.0;
+    for (int w = 0; w < net->n_wires; w++) {
+        int a = net->wire[w][0], b = net->wire[w][1];
+        double d[3], e[3];
+        av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
+        for (int c = 0; c < 3; c++) {
+            int ia = m->node_dof[a][c], ib = m->node_dof[b][c];
+            e[c] = (ib >= 0 ? step[ib] : 0.0) - (ia >= 0 ? step[ia] : 0.0);
+        }
+        double l0 = net->l0_m[w], cc = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - l0 * l0;
+        if (cc > 0.0) continue; /* taut */
+        double aa = e[0] * e[0] + e[1] * e[1] + e[2] * e[2],
+               bb = 2.0 * (d[0] * e[0] + d[1] * e[1] + d[2] * e[2]);
+        if (!(aa > 0.0) || aa + bb + cc <= 0.0) continue; /* not taut at the full step */
+        double t = (-bb + sqrt(bb * bb - 4.0 * aa * cc)) / (2.0 * aa);
+        if (t < first) first = t;
+    }
+    return first;
 }
 
 static double norm2(const double *r, int n) {
@@ -580,6 +611,8 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
                 memcpy(w->x, x0, sizeof(double) * (size_t)n);
                 av_dof_residual(m, w->x, w->r, w->cell_f);
                 memcpy(plain, step, sizeof(double) * (size_t)n);
+            }
+            if (!accepted && first_taut(m, step) < AV_NEWTON_PREDICT_BEFORE) {
                 memset(taut_too, 0, (size_t)m->net.n_wires);
                 int predicted = 0, prc = AV_OK, drop = 0;
                 for (int q = 0; prc == AV_OK && q < AV_NEWTON_PREDICT; q++) {
