@@ -230,6 +230,16 @@ static int tangent_apply(const av_model *m, av_work *w, const double *r, double 
  * direction changes, and the equilibrium is the same. */
 #define AV_NEWTON_PREDICT 8
 
+/* Wire w's vector d at the trial and the change e that step makes to it. */
+static void wire_change(const av_model *m, int w, const double *step, double d[3], double e[3]) {
+    int a = m->net.wire[w][0], b = m->net.wire[w][1];
+    av_net_wire_vector(&m->net, w, (const double(*)[3])m->xt, d);
+    for (int c = 0; c < 3; c++) {
+        int ia = m->node_dof[a][c], ib = m->node_dof[b][c];
+        e[c] = (ib >= 0 ? step[ib] : 0.0) - (ia >= 0 ? step[ia] : 0.0);
+    }
+}
+
 /* Marks in taut_too the wires slack at the trial that step stretches past l0, and adds
  * the force of every marked wire to rhs (which holds r); returns how many it marked. */
 static int predict_taut(const av_model *m, const double *step, unsigned char *taut_too, double *rhs,
@@ -238,12 +248,10 @@ static int predict_taut(const av_model *m, const double *step, unsigned char *ta
     int added = 0;
     for (int w = 0; w < net->n_wires; w++) {
         int a = net->wire[w][0], b = net->wire[w][1];
-        double d[3], d1[3];
-        av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
-        for (int c = 0; c < 3; c++) {
-            int ia = m->node_dof[a][c], ib = m->node_dof[b][c];
-            d1[c] = d[c] + (ib >= 0 ? step[ib] : 0.0) - (ia >= 0 ? step[ia] : 0.0);
-        }
+        double d[3], e[3], d1[3];
+        wire_change(m, w, step, d, e);
+        for (int c = 0; c < 3; c++)
+            d1[c] = d[c] + e[c];
         double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), l0 = net->l0_m[w];
         if (l > l0 || !(l > 0.0)) continue; /* taut already, or folded: no direction */
         double ext = l - l0;
@@ -279,13 +287,8 @@ static double first_taut(const av_model *m, const double *step) {
     const av_net *net = &m->net;
     double first = 1.0;
     for (int w = 0; w < net->n_wires; w++) {
-        int a = net->wire[w][0], b = net->wire[w][1];
         double d[3], e[3];
-        av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
-        for (int c = 0; c < 3; c++) {
-            int ia = m->node_dof[a][c], ib = m->node_dof[b][c];
-            e[c] = (ib >= 0 ? step[ib] : 0.0) - (ia >= 0 ? step[ia] : 0.0);
-        }
+        wire_change(m, w, step, d, e);
         double l0 = net->l0_m[w], cc = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - l0 * l0;
         if (cc > 0.0) continue; /* taut */
         double aa = e[0] * e[0] + e[1] * e[1] + e[2] * e[2],
