@@ -83,11 +83,13 @@ static double max_abs(const double *r, int n) {
     return mx;
 }
 
-/* Warm start: the last accepted increments, scaled to the new step length. */
+/* Warm start: the last accepted increments, scaled to the new step length. The first step
+ * iterates from the net's trial the model holds: its initial shape, or the positions a
+ * related run left (av_solve_from). */
 static void warm_start(av_model *m, av_work *w, double ratio) {
     for (int c = 0; c < m->n_cells; c++)
         m->du[c] = ratio * m->du_last[c];
-    if (m->has_net) {
+    if (m->has_net && m->steps_done > 0) {
         for (int j = 0; j < m->net.n_nodes; j++)
             for (int k = 0; k < 3; k++)
                 m->dx[j][k] = ratio * m->dx_last[j][k];
@@ -106,6 +108,8 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
         av_relax_stats rs = {0};
         double newton_residual = 0.0;
         int rc = m->n_dof > 0 ? av_newton_solve(m, w, tol, &st->newton, &newton_residual) : AV_OK;
+        /* Newton's last residual is that of w->x (and the model's trial is its state) */
+        int fresh = m->n_dof > 0 && rc == AV_OK;
         if (rc == AV_ENOCONV) rc = av_relax(&p, &o, w->x, &rs);
         st->iterations += rs.iterations;
         if (rc == AV_EUNSTABLE) {
@@ -121,7 +125,7 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
             return rc;
         }
         if (rc != AV_OK) return rc;
-        rc = av_dof_residual(m, w->x, w->r, w->cell_f);
+        rc = fresh ? AV_OK : av_dof_residual(m, w->x, w->r, w->cell_f);
         if (rc != AV_OK) return rc;
         st->max_residual = max_abs(w->r, m->n_dof) / m->force_scale;
         /* the global balance must hold as well as the local one: tighten until it does */

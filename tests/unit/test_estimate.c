@@ -122,7 +122,9 @@ static cJSON *at(const cJSON *d, const char *accuracy, double cell_m, double ste
 
 /* two_span at standard: with the estimate the run's figures are those without it (to the
  * last bit), and each relative error is |f_h - f_2h| / |f_h| (order 1) with f_2h from the
- * same design run at 0.1 m and 3600 s, the companion's knobs. */
+ * same design run at 0.1 m and 3600 s, the companion's knobs: to 1e-9 of f_2h, not to the
+ * last bit, since the companion iterates its first step from the run's net (the same
+ * equilibrium, reached by other iterations; measured 2e-14). */
 static void test_companion_is_the_coarser_run(void **state) {
     (void)state;
     cJSON *d = load("cases/reference/two_span.json");
@@ -152,13 +154,56 @@ static void test_companion_is_the_coarser_run(void **state) {
         assert_true(num(f, "order") == 1.0);
         assert_true(cJSON_IsFalse(cJSON_GetObjectItemCaseSensitive(f, "observed")));
         double expect = fabs(fh[i] - f2h[i]) / fh[i];
-        assert_true(fabs(num(f, "relative") - expect) <= 1e-12 * fmax(expect, 1e-300));
+        assert_true(fabs(num(f, "relative") - expect) * fh[i] <= 1e-9 * f2h[i]);
     }
     assert_true(cJSON_IsNull(estimate_of(without)));
     cJSON_Delete(coarse);
     cJSON_Delete(coarse_d);
     cJSON_Delete(without);
     cJSON_Delete(with);
+    cJSON_Delete(d);
+}
+
+/* av_solve_from: two_span at draft started from its own run's net reaches the same
+ * equilibrium (figures to 1e-6) in fewer iterations; started from another net's state (one
+ * node fewer), or with none, it is av_solve to the last bit. */
+static void test_solve_from_the_run_net(void **state) {
+    (void)state;
+    cJSON *d = load("cases/reference/two_span.json");
+    set(sim_of(d), "accuracy", cJSON_CreateString("draft"));
+    av_errors e;
+    av_errors_init(&e);
+    av_scene sc;
+    assert_int_equal(av_design_from_json(d, &sc, &e), AV_OK);
+    av_errors_free(&e);
+    av_result r = {0}, from = {0}, other = {0}, none = {0};
+    assert_int_equal(av_solve(&sc, NULL, &r), AV_OK);
+    assert_int_equal(r.status, AV_STATUS_OK);
+    assert_true(r.net.n_nodes > 1);
+    av_net_start start = {r.net.n_nodes, (const double(*)[3])r.net.initial_nodes_m,
+                          (const double(*)[3])r.net.nodes_m};
+    assert_int_equal(av_solve_from(&sc, NULL, &start, &from), AV_OK);
+    double f[AV_HEADLINES], g[AV_HEADLINES];
+    av_result_headlines(&r, f);
+    av_result_headlines(&from, g);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        assert_true(fabs(f[i] - g[i]) <= 1e-6 * fabs(f[i]));
+    assert_true(from.numerics.iterations < r.numerics.iterations);
+    start.n_nodes--;
+    assert_int_equal(av_solve_from(&sc, NULL, &start, &other), AV_OK);
+    assert_int_equal(av_solve_from(&sc, NULL, NULL, &none), AV_OK);
+    av_result_headlines(&other, g);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        assert_true(f[i] == g[i]);
+    av_result_headlines(&none, g);
+    for (int i = 0; i < AV_HEADLINES; i++)
+        assert_true(f[i] == g[i]);
+    assert_true(other.numerics.iterations == r.numerics.iterations);
+    av_result_release(&r);
+    av_result_release(&from);
+    av_result_release(&other);
+    av_result_release(&none);
+    av_scene_release(&sc);
     cJSON_Delete(d);
 }
 
@@ -293,6 +338,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_per_preset),
         cmocka_unit_test(test_companion_is_the_coarser_run),
+        cmocka_unit_test(test_solve_from_the_run_net),
         cmocka_unit_test(test_companion_stays_within_the_sections),
         cmocka_unit_test(test_progress_over_both_solves),
         cmocka_unit_test(test_estimate_against_converged),
