@@ -191,15 +191,14 @@ static double overlap(double c, double h, double x, double half) {
 }
 
 /* The owners of every cell (-1: none) into owner: the node whose section holds its centre
- * (owner_at), and for a node whose section holds no centre, the cell (or the cells, when
- * tied, so that a symmetric design stays symmetric) that has the largest part of its area
- * in the section, of those no pole blocks. Without the second rule a section narrower than
- * a cell, or one whose edges fall on the cells' centres, held nothing or four cells as the
- * grid slid under it (sections of 0.099 m instead of 0.1 m on 0.1 m cells took 9 % off a
- * row's structure force, and cases/example.json's 0.08 m sections on 0.1 m cells put its
- * largest tension 58 % above the converged value), and the nodes beside a pole, whose
- * sections reach past the pole's side by less than half a cell, held nothing until the
- * cells were fine enough. Two nodes wanting one cell: the nearer its centre has it. */
+ * (owner_at), and for a node in the snow whose section holds no centre, the cell (or the
+ * cells, when tied, so that a symmetric design stays symmetric) that has the largest part
+ * of its area in the section, of those no pole blocks; two nodes wanting one cell, the
+ * nearer its centre has it. Without the second rule a section narrower than a cell, or
+ * one whose edges fall on the cells' centres, held nothing or four cells as the grid slid
+ * under it (sections of 0.099 m instead of 0.1 m on 0.1 m cells took 9 % off a row's
+ * structure force, and cases/example.json's 0.08 m sections on 0.1 m cells put its
+ * largest tension 58 % above the converged value, 2.8 % with it). */
 static void owners(const av_model *m, const node_index *ix, const double (*x)[3], int *owner) {
     const av_scene *s = m->scene;
     int nn = m->net.n_nodes, periodic = s->sides == AV_SIDES_PERIODIC;
@@ -211,9 +210,14 @@ static void owners(const av_model *m, const node_index *ix, const double (*x)[3]
         holds[j] = 0;
     for (int c = 0; c < m->n_cells; c++)
         if (owner[c] >= 0) holds[owner[c]] = 1;
+    double depth = 0.0;
+    for (int r = 0; r < m->n3; r++)
+        depth += m->row_h[r];
     for (int j = 0; j < nn; j++) {
-        if (holds[j]) continue;
         double xj = x[j][1], zj = x[j][2], best = 0.0;
+        /* a node outside the snow whose section dips into it holds what its centres catch */
+        if (holds[j] || zj < 0.0 || zj > depth || (!periodic && (xj < 0.0 || xj > s->width_m)))
+            continue;
         int k0 = (int)floor((xj - half) / w), k1 = (int)floor((xj + half) / w);
         for (int pass = 0; pass < 2; pass++) /* the largest part, then the cells that have it */
             for (int k = k0; k <= k1; k++) {

@@ -48,7 +48,7 @@ typedef struct fixed_outcome {
     int designs, unstable, failed;
     long iterations;
 } fixed_outcome;
-static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 43350L}, {200, 18, 2, 103301L}};
+static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 44062L}, {200, 18, 2, 104258L}};
 
 /* --- the generator --- */
 
