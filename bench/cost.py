@@ -27,7 +27,8 @@ sys.path.insert(0, os.path.dirname(__file__))
 import rows  # noqa: E402
 
 NAMES = ["FLOOR", "SETUP", "STEP", "STEP_NET", "STEP_FAIL", "NODE", "DIR_FAIL", "DIR_NL",
-         "DIR_NL_NET", "NET_SETTLE", "EXPLICIT", "EXPLICIT_DIR_FAIL", "EXPLICIT_DIR_NL"]
+         "DIR_NL_NET", "NET_SETTLE", "DIR_NL_STIFF", "STEP_PAPER", "NET_SAG", "EXPLICIT",
+         "EXPLICIT_DIR_FAIL", "EXPLICIT_DIR_NL"]
 RUNS = os.path.join(os.path.dirname(__file__), "cost_runs.json")
 
 
@@ -50,7 +51,7 @@ def designs():
             d = json.loads(json.dumps(ref))
             d["simulation"]["quadrature"] = q
             out.append((f"{name}_q{q[0]}", d))
-        for tag, exponent in (("nl3", 3.0),):
+        for tag, exponent in (("nl2", 2.0), ("nl3", 3.0)):
             d = json.loads(json.dumps(ref))
             for lay in d["snowpack"]["layers"]:
                 lay["ice"]["exponent"] = exponent

@@ -182,6 +182,13 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  *     metre across the slope, and each costs in proportion to N)
  *   per creep step: STEP N + STEP_NET N (with a net) + STEP_FAIL N (bonds
  *     that can fail) + NODE nodes + DIR_FAIL D_fail + (DIR_NL + DIR_NL_NET with a net) D_nl
+ *     + DIR_NL_STIFF D_stiff (D_nl weighted by each layer's |exponent - 1| times the
+ *     decades of its Maxwell time a step spans, log10(1 + dt E / eta): the further from
+ *     linear and the longer the step, the more Newton iterations each direction's
+ *     backward-Euler update and the equilibrium take) + STEP_PAPER N (the paper stencil,
+ *     whose Newton steps go through GMRES on its own Jacobian)
+ *   with a net, once more: NET_SAG N x nodes / width x sag / mesh (a slack net's snow
+ *     travels about its sag before the net holds it, its contacts changing on the way)
  *   dynamic, per explicit step (av_dynamic_plan()): EXPLICIT N + EXPLICIT_DIR_FAIL D_fail
  *     + EXPLICIT_DIR_NL D_nl.
  *
@@ -204,24 +211,30 @@ enum {
     AV_COST_T_DIR_NL,
     AV_COST_T_DIR_NL_NET,
     AV_COST_T_NET_SETTLE,
+    AV_COST_T_DIR_NL_STIFF,
+    AV_COST_T_STEP_PAPER,
+    AV_COST_T_NET_SAG,
     AV_COST_T_EXPLICIT,
     AV_COST_T_EXPLICIT_DIR_FAIL,
     AV_COST_T_EXPLICIT_DIR_NL,
     AV_COST_TERMS
 };
-#define AV_COST_FLOOR_S 0.02
-#define AV_COST_SETUP_S 6.4e-06
-#define AV_COST_STEP_S 1.2e-06
-#define AV_COST_STEP_NET_S 3.4e-07
-#define AV_COST_STEP_FAIL_S 0
-#define AV_COST_NODE_S 1.3e-05
-#define AV_COST_DIR_FAIL_S 2.4e-10
-#define AV_COST_DIR_NL_S 1.2e-06
-#define AV_COST_DIR_NL_NET_S 1.1e-05
-#define AV_COST_NET_SETTLE_S 1.9e-06
+#define AV_COST_FLOOR_S 0.021
+#define AV_COST_SETUP_S 7.2e-06
+#define AV_COST_STEP_S 1.2e-07
+#define AV_COST_STEP_NET_S 4.7e-07
+#define AV_COST_STEP_FAIL_S 9.9e-08
+#define AV_COST_NODE_S 6.7e-06
+#define AV_COST_DIR_FAIL_S 0
+#define AV_COST_DIR_NL_S 3.9e-08
+#define AV_COST_DIR_NL_NET_S 3.5e-06
+#define AV_COST_NET_SETTLE_S 1.1e-06
+#define AV_COST_DIR_NL_STIFF_S 8.3e-08
+#define AV_COST_STEP_PAPER_S 8.5e-05
+#define AV_COST_NET_SAG_S 1.3e-06
 #define AV_COST_EXPLICIT_S 7.7e-08
 #define AV_COST_EXPLICIT_DIR_FAIL_S 0
-#define AV_COST_EXPLICIT_DIR_NL_S 1e-08
+#define AV_COST_EXPLICIT_DIR_NL_S 1.5e-08
 /** Seconds per unit of each term, indexed by AV_COST_T_*. */
 extern const double av_cost_coef_s[AV_COST_TERMS];
 /** The scene's count of each term (units as above) into t. */

@@ -697,6 +697,9 @@ const double av_cost_coef_s[AV_COST_TERMS] = {
     [AV_COST_T_DIR_NL] = AV_COST_DIR_NL_S,
     [AV_COST_T_DIR_NL_NET] = AV_COST_DIR_NL_NET_S,
     [AV_COST_T_NET_SETTLE] = AV_COST_NET_SETTLE_S,
+    [AV_COST_T_DIR_NL_STIFF] = AV_COST_DIR_NL_STIFF_S,
+    [AV_COST_T_STEP_PAPER] = AV_COST_STEP_PAPER_S,
+    [AV_COST_T_NET_SAG] = AV_COST_NET_SAG_S,
     [AV_COST_T_EXPLICIT] = AV_COST_EXPLICIT_S,
     [AV_COST_T_EXPLICIT_DIR_FAIL] = AV_COST_EXPLICIT_DIR_FAIL_S,
     [AV_COST_T_EXPLICIT_DIR_NL] = AV_COST_EXPLICIT_DIR_NL_S,
@@ -709,12 +712,17 @@ void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
     /* faces of a row as grid.c lays them out: below each cell (ground or up), between
      * neighbouring columns (and across periodic sides), to blocked walls */
     double row_faces = n2 + (n2 - 1) + periodic + 2 * blocked;
-    double rows = 0, dir_faces[3] = {0, 0, 0};
+    double rows = 0, dir_faces[3] = {0, 0, 0}, stiff_faces = 0;
     for (int i = 0; i < s->n_layers; i++) {
         const av_layer *l = &s->layers[i];
         int n = av_layer_rows(l->thickness_m, s->cell_m, av_rve_radius_m(l));
         rows += n;
         dir_faces[bond_kind(l)] += n * row_faces;
+        if (bond_kind(l) == BONDS_NONLINEAR) {
+            /* decades of the Maxwell time a step spans (none for elastic bonds) */
+            double decades = log10(1.0 + s->time_step_s * l->ice.young_pa / l->ice.viscosity_pa_s);
+            stiff_faces += n * row_faces * fabs(l->ice.exponent - 1.0) * decades;
+        }
         failing |= !isinf(l->ice.failure_stress_pa);
     }
     double nodes = av_design_net_nodes(s), size = rows * n2 + nodes;
@@ -741,6 +749,10 @@ void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
     t[AV_COST_T_DIR_NL] = steps * nl_work;
     t[AV_COST_T_DIR_NL_NET] = steps * nl_work * net;
     t[AV_COST_T_NET_SETTLE] = net * size * nodes / s->width_m;
+    t[AV_COST_T_DIR_NL_STIFF] = steps * stiff_faces * s->n_theta * s->n_mu;
+    t[AV_COST_T_STEP_PAPER] = steps * size * (s->stencil == AV_STENCIL_PAPER);
+    t[AV_COST_T_NET_SAG] =
+        t[AV_COST_T_NET_SETTLE] * (net > 0.0 ? s->net.sag_m / s->net.mesh_m : 0.0);
 }
 
 double av_design_cost_s(const av_scene *s) {

@@ -356,7 +356,9 @@ static void test_cost_model(void **state) {
                                              [AV_COST_T_STEP_FAIL] = 4 * 555,
                                              [AV_COST_T_NODE] = 4 * 75,
                                              [AV_COST_T_DIR_FAIL] = 4 * 8 * 119 * 48,
-                                             [AV_COST_T_NET_SETTLE] = 555.0 * 75 / 6});
+                                             [AV_COST_T_NET_SETTLE] = 555.0 * 75 / 6,
+                                             /* sag 0.2 m on a 0.5 m mesh */
+                                             [AV_COST_T_NET_SAG] = 555.0 * 75 / 6 * 0.4});
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.05;
@@ -375,7 +377,9 @@ static void test_cost_model(void **state) {
 
 /* Bonds with a state per direction cost in proportion to the directions: failing linear
  * ones and non-linear ones, each by its hand count (two_span at draft: 952 faces, 4
- * steps, with a net); linear bonds that never fail cost the same at any quadrature. */
+ * steps, with a net; non-linear bonds also by |n - 1| = 2 times the decades of the
+ * Maxwell time eta / E a 3600 s step spans); linear bonds that never fail cost the same
+ * at any quadrature. */
 static void test_cost_quadrature(void **state) {
     (void)state;
     av_scene s;
@@ -390,10 +394,14 @@ static void test_cost_quadrature(void **state) {
         double coarse = av_design_cost_s(&s);
         s.n_theta = s.n_mu = 64;
         double fine = av_design_cost_s(&s), expect = 4 * per_dir[kind] * 952 * more;
+        if (kind == 1)
+            expect +=
+                4 * AV_COST_DIR_NL_STIFF_S * 952 * more * 2.0 *
+                log10(1.0 + 3600.0 * s.layers[0].ice.young_pa / s.layers[0].ice.viscosity_pa_s);
         if (kind == 2)
             assert_true(fine == coarse);
         else
-            assert_true(fabs(fine - coarse - expect) < 1e-9 * expect);
+            assert_true(fabs(fine - coarse - expect) <= 1e-9 * expect + 1e-15 * coarse);
     }
     av_scene_release(&s);
 }
