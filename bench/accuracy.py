@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """What accuracy costs in time: convergence sweeps, measured presets and a cost model.
 
-Usage: bench/accuracy.py BUILD/avanet [--out bench] [--web web/accuracy.json] [CASE.json ...]
+Usage: bench/accuracy.py BUILD/avanet [--out bench] [--web web/accuracy.json]
+                         [--header src/io/preset_errors.h] [CASE.json ...]
 
 For every scene (default: cases/reference/*.json) the bench sweeps one numerical knob at a
 time around a fixed base (cell size, time step, quadrature [n_theta, n_mu], equilibrium
@@ -12,7 +13,9 @@ tolerance), runs the three presets, and writes:
   bench/accuracy.svg  error against time (one core), log-log, one panel per scene, one curve per
                       knob, the presets marked;
   bench/accuracy.json every run, for re-analysis;
-  web/accuracy.json   the per-preset measured error and time, for the web page.
+  web/accuracy.json   the per-preset measured error (per figure) and time, for the web page;
+  src/io/preset_errors.h  each preset's measured error per headline figure, the numbers
+                      numerics.expected_error reports (src/io/design.c's k_presets).
 
 Errors. Each knob k has its own reference R_k: its finest level, replaced by the Richardson
 extrapolation of its three finest levels where the observed order is clean (two successive
@@ -38,23 +41,27 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 
-# Headline figures: (key, label, unit). max_pole_force_n and max_snow_displacement_m are
-# computed here from the result's poles[] and snow fields.
+# Headline figures: (key, label, unit), the first five in the order of av_headline_names
+# (numerics.expected_error). max_pole_force_n and max_snow_displacement_m are computed here
+# from the result's poles[] and snow fields.
 FIGURES = [
     ("structure_force_n", "structure force", "N"),
     ("max_wire_tension_n", "largest wire tension", "N"),
-    ("max_deflection_m", "largest deflection", "m"),
+    ("max_anchor_force_n", "largest anchor force", "N"),
     ("max_pole_force_n", "largest pole force", "N"),
+    ("max_deflection_m", "largest deflection", "m"),
     ("min_bond_fraction", "smallest bond fraction", "-"),
     ("max_snow_displacement_m", "largest snow displacement", "m"),
 ]
 SHORT = {
     "structure_force_n": "F",
     "max_wire_tension_n": "T",
-    "max_deflection_m": "d",
+    "max_anchor_force_n": "A",
     "max_pole_force_n": "P",
+    "max_deflection_m": "d",
     "min_bond_fraction": "b",
     "max_snow_displacement_m": "u",
 }
@@ -92,8 +99,9 @@ TARGETS = {"draft": 0.05, "standard": 0.01, "fine": 0.002}
 
 # A sweep stops refining once the next level, extrapolated from the growth of the last two,
 # would take longer than this; a run that still takes longer than 3x this is stopped and the
-# sweep ends there (the bench then stays under about 15 minutes).
-MAX_RUN_S = float(os.environ.get("AVANET_BENCH_MAX_RUN_S", "60"))
+# sweep ends there (the bench then stays under about 40 minutes; the 0.0125 m cells of the
+# loaded-net scenes take 2-3 minutes each).
+MAX_RUN_S = float(os.environ.get("AVANET_BENCH_MAX_RUN_S", "240"))
 # Relative changes below this are equilibrium-tolerance noise, not convergence.
 NOISE = 1e-6
 
@@ -115,8 +123,8 @@ def fmt_value(knob, value):
 
 def figures_of(result):
     s = result["summary"]
-    f = {k: float(s[k]) for k in ("structure_force_n", "max_wire_tension_n", "max_deflection_m",
-                                  "min_bond_fraction")}
+    f = {k: float(s[k]) for k in ("structure_force_n", "max_wire_tension_n", "max_anchor_force_n",
+                                  "max_deflection_m", "min_bond_fraction")}
     f["max_pole_force_n"] = max([p["force_n"] for p in result.get("poles") or []] or [0.0])
     disp = (result.get("snow") or {}).get("displacement_m") or []
     f["max_snow_displacement_m"] = max([abs(v) for col in disp for v in col] or [0.0])
@@ -594,7 +602,7 @@ def run_presets(binary, scenes, log, explicit=None):
 
 def main(argv):
     args = argv[1:]
-    out_dir, web_path = "bench", "web/accuracy.json"
+    out_dir, web_path, header_path = "bench", "web/accuracy.json", "src/io/preset_errors.h"
     cases = []
     binary = None
     while args:
@@ -603,6 +611,8 @@ def main(argv):
             out_dir = args.pop(0)
         elif a == "--web":
             web_path = args.pop(0)
+        elif a == "--header":
+            header_path = args.pop(0)
         elif binary is None:
             binary = a
         else:
@@ -684,8 +694,79 @@ def main(argv):
         json.dump(dump, fh, indent=1, default=str)
     if web_path:
         write_web(web_path, scenes)
+    if header_path:
+        write_header(header_path, scenes)
     log("bench-accuracy: %.0f s" % (time.monotonic() - t_start))
     return 0
+
+
+HEADLINES = [f for f, _, _ in FIGURES[:5]]  # numerics.expected_error's keys, in order
+
+
+def seen(s, fig):
+    """Whether scene s can tell the error of a figure: it is not zero in the converged
+    reference and some knob moves it (a figure flat under every knob has no error to
+    measure there)."""
+    return (s["converged"] is not None and fig in applicable(s["converged"]) and
+            any(s["knob_refs"][k][fig][1] != "flat" for k in s["knob_refs"]))
+
+
+def preset_figure_errors(scenes):
+    """{preset: {figure: largest error over the scenes that can tell it, or None}} for every
+    figure, and {preset: worst over every figure and scene} (the old single number)."""
+    per, worst = {}, {}
+    for p in PRESETS:
+        per[p], worst[p] = {}, 0.0
+        for fig, _, _ in FIGURES:
+            errs = [s["presets"][p]["errors"][fig] for s in scenes if seen(s, fig) and
+                    fig in (s["presets"][p].get("errors") or {})]
+            per[p][fig] = max(errs) if errs else None
+        for s in scenes:
+            if s["presets"][p]["error"] is not None:
+                worst[p] = max(worst[p], s["presets"][p]["error"])
+    return per, worst
+
+
+def round_up(x, digits=2):
+    """x rounded up to `digits` significant digits (a promised error is not understated)."""
+    if x <= 0:
+        return 0.0
+    e = math.floor(math.log10(x)) - digits + 1
+    v = math.ceil(x / 10.0**e - 1e-9) * 10.0**e
+    return float("%.*g" % (digits, v))
+
+
+def c_number(x):
+    return "NAN" if x is None else "%.2g" % round_up(x)
+
+
+def write_header(path, scenes):
+    """src/io/preset_errors.h: k_presets' measured errors (src/io/design.c includes it)."""
+    per, worst = preset_figure_errors(scenes)
+    text = ("preset_errors.h — measured errors of the accuracy presets "
+            "(numerics.expected_error). Generated by bench/accuracy.py (make bench-accuracy) "
+            "from its study, the numbers of bench/accuracy.json: do not edit. Each is the "
+            "preset's largest relative error over the reference scenes (cases/reference/: %s) "
+            "against their converged references, rounded up to two significant digits. NAN: "
+            "no reference scene moves the figure under any knob, so the study cannot tell its "
+            "error (unmeasured, written as null). Each macro: the worst over every figure "
+            "(snow displacement and bond fraction too), then structure force, largest wire "
+            "tension, largest anchor force, largest pole force, largest deflection (the order "
+            "of av_headline_names)." % ", ".join(s["name"] for s in scenes))
+    L = ["/*"] + [" * " + line for line in textwrap.wrap(text, 92)] + [
+          " */",
+          "#ifndef AVANET_PRESET_ERRORS_H",
+          "#define AVANET_PRESET_ERRORS_H",
+          "",
+          "#include <math.h>",
+          "",
+          "/* clang-format off: one line per preset, as design.c's k_presets reads them */"]
+    for p in PRESETS:
+        L.append("#define AV_PRESET_ERRORS_%s %s, {%s}" % (
+            p.upper(), c_number(worst[p]), ", ".join(c_number(per[p][f]) for f in HEADLINES)))
+    L += ["/* clang-format on */", "", "#endif", ""]
+    with open(path, "w") as fh:
+        fh.write("\n".join(L))
 
 
 def write_web(path, scenes):
@@ -693,20 +774,22 @@ def write_web(path, scenes):
     doc = {"schema": "avanet.accuracy/1",
            "source": "make bench-accuracy (bench/accuracy.md)",
            "targets": TARGETS, "presets": {}}
+    figs, worst = preset_figure_errors(scenes)
     for p in PRESETS:
         per = []
-        worst = 0.0
         for s in scenes:
             rec = s["presets"][p]
+            errs = rec.get("errors") or {}
             per.append({"scene": s["name"], "status": rec["status"], "error": rec["error"],
-                        "cpu_s": round(rec["cpu_s"], 4), "wall_s": round(rec["wall_s"], 4), "cells": rec["cells"],
-                        "steps": rec["steps"]})
-            if rec["error"] is not None:
-                worst = max(worst, rec["error"])
+                        "errors": {f: errs[f] if seen(s, f) else None for f, _, _ in FIGURES
+                                   if f in errs} if rec["error"] is not None else None,
+                        "cpu_s": round(rec["cpu_s"], 4), "wall_s": round(rec["wall_s"], 4),
+                        "cells": rec["cells"], "steps": rec["steps"]})
         any_rec = next(s["presets"][p] for s in scenes)
         doc["presets"][p] = {"cell_m": any_rec["cell_m"], "time_step_s": any_rec["time_step_s"],
                              "quadrature": any_rec["quadrature"],
-                             "tolerance": any_rec["tolerance"], "expected_error": worst,
+                             "tolerance": any_rec["tolerance"], "expected_error": worst[p],
+                             "expected_errors": {f: figs[p][f] for f in HEADLINES},
                              "scenes": per}
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     with open(path, "w") as fh:
@@ -724,8 +807,8 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
       "this shared machine swings 2x with others' load; `wall_s` is the solver's own clock). "
       "Errors are relative to the "
       "converged reference of each scene; see the docstring of bench/accuracy.py for how it "
-      "is built. Figures: F structure force, T largest wire tension, d largest deflection, "
-      "P largest pole force, b smallest bond fraction, u largest snow displacement; a "
+      "is built. Figures: F structure force, T largest wire tension, A largest anchor force, "
+      "P largest pole force, d largest deflection, b smallest bond fraction, u largest snow displacement; a "
       "figure that is zero in the scene is left out (—)." % bench_s)
     w("")
     w("Base of every sweep: cell %g m, time step %g s, quadrature [%d, %d], tolerance %.0e." %
@@ -753,6 +836,45 @@ def write_markdown(path, scenes, knob_err, chosen, fit, perf, shares, bench_s):
                 cells.append("%s, %.3g s" % (fmt_err(rec["error"]), rec["cpu_s"]))
         w("| %s (target %g %%) | %s | %s |" % (p, 100 * TARGETS[p], " | ".join(cells),
                                                fmt_err(worst)))
+    w("")
+    figs, worst = preset_figure_errors(scenes)
+    w("Per headline figure: each preset's largest error over the scenes that can tell it "
+      "(a scene where the figure is zero or flat under every knob cannot), rounded up to two "
+      "digits: the numbers of `numerics.expected_error` (src/io/preset_errors.h); "
+      "unmeasured: no scene moves the figure. Marked ✗ where the preset's target is missed.")
+    w("")
+    w("| preset | target | " + " | ".join(SHORT[f] for f in HEADLINES) + " | worst (all figures) |")
+    w("|---|---|" + "---|" * (len(HEADLINES) + 1))
+    for p in PRESETS:
+        cells = []
+        for f in HEADLINES:
+            e = figs[p][f]
+            cells.append("unmeasured" if e is None else "%s%s" % (
+                fmt_err(round_up(e)), " ✗" if e > TARGETS[p] else ""))
+        w("| %s | %g %% | %s | %s%s |" % (p, 100 * TARGETS[p], " | ".join(cells),
+                                           fmt_err(round_up(worst[p])),
+                                           " ✗" if worst[p] > TARGETS[p] else ""))
+    w("")
+    w("Each preset's error per scene and figure (— the figure is zero there, flat: no knob "
+      "moves it, so the scene cannot tell its error):")
+    w("")
+    w("| scene | preset | " + " | ".join(SHORT[f] for f, _, _ in FIGURES) + " |")
+    w("|---|---|" + "---|" * len(FIGURES))
+    for s in scenes:
+        if s["converged"] is None:
+            continue
+        for p in PRESETS:
+            errs = s["presets"][p].get("errors") or {}
+            cells = []
+            for f, _, _ in FIGURES:
+                if f not in errs:
+                    cells.append("—" if s["presets"][p]["error"] is not None else
+                                 s["presets"][p]["status"])
+                elif not seen(s, f):
+                    cells.append("flat")
+                else:
+                    cells.append(fmt_err(errs[f]))
+            w("| %s | %s | %s |" % (s["name"], p, " | ".join(cells)))
     w("")
     w("Cheapest knob levels whose summed per-knob errors (largest over scenes and figures) "
       "stay within 0.8 x the target, cost from the fitted model below:")
