@@ -760,7 +760,8 @@ def write_header(path, scenes):
           "",
           "#include <math.h>",
           "",
-          "/* clang-format off: one line per preset, as design.c's k_presets reads them */"]
+          "/* One line per preset, as design.c's k_presets reads them. */",
+          "/* clang-format off */"]
     for p in PRESETS:
         L.append("#define AV_PRESET_ERRORS_%s %s, {%s}" % (
             p.upper(), c_number(worst[p]), ", ".join(c_number(per[p][f]) for f in HEADLINES)))

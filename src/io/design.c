@@ -33,38 +33,27 @@
 #include "avanet/cells.h"
 #include "avanet/net.h"
 #include "design_internal.h"
+#include "preset_errors.h"
 
 /*
- * From bench/accuracy.md: {cell_m, time_step_s, n_theta, n_mu, tolerance, measured error}.
- * The cell size is the only knob that moves the reference scenes' figures (time step,
- * quadrature and tolerance change them by less than 2e-6: their bonds are linear and
- * intact, integrated exactly). Worst error over the reference scenes by cell: 0.2 m 12 %
- * (a 0.15 m pole or anchor section is less than a cell), 0.1 m 1.2 %, 0.05 m 0.8 %,
- * 0.025 m 0.52 %, 0.0125 m 0.26 %. Draft takes the cheapest within 5 %, standard the
- * cheapest within 1 %. The loaded net of cases/example.json agrees: its largest wire
- * tension is 2.22 kN at 0.05, 0.025 and 0.0125 m (its 0.08 m sections are less than a
- * 0.1 m cell, where it is 3.5 kN). Fine takes 0.0125 m, the finest cell condition (47)
- * allows on those scenes, which comes closest to fine's 0.2 % without reaching it. The time
- * step moves neither the reference scenes (linear bonds, nets not yet loaded in 4 h) nor
- * the example (largest tension 3.50-3.52 kN with 7200 to 900 s steps at 0.1 m cells); the
- * steps halve with each preset all the same, since a net's contacts are renewed once a
- * step and their error is first order in it (cases/hard/slack_net_sag_1m: 0.7 % from 3600
- * to 1800 s). Quadrature keeps more directions for bond failure, which the reference scenes
- * do not exercise.
- *
- * Per figure (bench/accuracy.json, each preset's largest error over the reference scenes,
- * two significant digits): structure force 1.2 % / 0.64 % / 0.26 %, largest pole force
- * 1.0 % / 0.80 % / 0.035 %. The largest wire tension and the deflection are flat on those
- * scenes (their nets carry little: under 1e-6 at every knob), and the anchor force is not
- * in the study: the study cannot tell those errors, so they are unmeasured (NAN, written as
- * null), not zero; on a loaded net they are larger (docs/accuracy.md). The worst, kept as
- * expected_error, also counts the snow's largest displacement.
+ * {cell_m, time_step_s, n_theta, n_mu, tolerance} of each preset, chosen from the accuracy
+ * study (bench/accuracy.md), then its measured errors from preset_errors.h, which
+ * bench/accuracy.py writes (make bench-accuracy; never copied by hand): the worst over every
+ * figure (expected_error; the snow's displacement and bond fraction count too) and one per
+ * headline figure (figure_error; NAN, written as null, where no reference scene moves it).
+ * The knobs were chosen on the first six reference scenes, where only the cell size moved
+ * the figures (linear intact bonds: time step, quadrature and tolerance under 2e-6): worst
+ * error 12 % at 0.2 m cells, 1.2 % at 0.1 m, 0.8 % at 0.05 m, 0.26 % at 0.0125 m, the finest
+ * cell condition (47) allows there. The step halves with each preset because a net's
+ * contacts are renewed once a step, an error first order in it. The loaded nets of
+ * cases/reference/deep_row and free_row show what those scenes could not: on the largest
+ * tension and anchor force draft, standard and fine are 13 %, 5.7 % and 1.6 % off, and time
+ * step and quadrature count too where bonds fail (docs/accuracy.md).
  */
-#define UNMEASURED NAN
 static const av_preset k_presets[3] = {
-    {0.10, 3600.0, 8, 6, 1e-3, 0.012, {0.012, UNMEASURED, UNMEASURED, 0.010, UNMEASURED}},
-    {0.05, 1800.0, 12, 8, 1e-4, 0.008, {0.0064, UNMEASURED, UNMEASURED, 0.0080, UNMEASURED}},
-    {0.0125, 900.0, 16, 12, 1e-5, 0.0026, {0.0026, UNMEASURED, UNMEASURED, 0.00035, UNMEASURED}},
+    {0.10, 3600.0, 8, 6, 1e-3, AV_PRESET_ERRORS_DRAFT},
+    {0.05, 1800.0, 12, 8, 1e-4, AV_PRESET_ERRORS_STANDARD},
+    {0.0125, 900.0, 16, 12, 1e-5, AV_PRESET_ERRORS_FINE},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {

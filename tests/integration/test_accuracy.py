@@ -15,7 +15,9 @@ chosen so that every grid resolves the pole's width exactly (2, 4, 8, 16 columns
 layer's rows halve with the cell.
 """
 import copy
+import json
 import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -164,3 +166,28 @@ def test_richardson_and_orders_on_closed_forms():
     knob_err = {"a": [(1, 0.03), (2, 0.001)], "b": [(1, 0.02), (2, 0.0)]}
     best = A.choose_preset(0.025, knob_err, lambda s: s["a"] * 10 + s["b"])
     assert best[1] == {"a": 2, "b": 1}
+
+
+def test_presets_report_the_studys_errors():
+    # numerics.expected_error is src/io/preset_errors.h, which make bench-accuracy writes from
+    # the same study as web/accuracy.json: each figure is the study's largest measured error,
+    # rounded up to two significant digits, null where the study cannot tell it
+    if not Path(BIN).exists():
+        pytest.skip("no avanet binary")
+    doc = json.loads((ROOT / "web" / "accuracy.json").read_text())
+    design = json.loads((ROOT / "cases" / "reference" / "column_one_layer.json").read_text())
+    for preset in A.PRESETS:
+        design["simulation"].update(accuracy=preset, error_estimate=False)
+        out = subprocess.run([BIN, "run", "-", "--quiet"], input=json.dumps(design),
+                             capture_output=True, text=True, check=True)
+        n = json.loads(out.stdout)["numerics"]
+        study = doc["presets"][preset]
+        assert set(n["expected_error"]) == set(A.HEADLINES)
+        for fig in A.HEADLINES:
+            want, got = study["expected_errors"][fig], n["expected_error"][fig]
+            if want is None:
+                assert got is None, (preset, fig, got)
+            else:
+                assert want <= got <= 1.1 * want, (preset, fig, want, got)
+        want = study["expected_error"]
+        assert want <= n["expected_error_worst"] <= 1.1 * want, (preset, want)
