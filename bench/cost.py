@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 import rows  # noqa: E402
 
 NAMES = ["FLOOR", "SETUP", "STEP", "STEP_NET", "STEP_FAIL", "NODE", "DIR_FAIL", "DIR_NL",
-         "DIR_NL_NET", "NET_SETTLE", "DIR_NL_STIFF", "STEP_PAPER", "NET_SAG", "EXPLICIT",
+         "DIR_NL_NET", "NET_SETTLE", "DIR_NL_STIFF", "STEP_PAPER", "NET_SAG", "NET_CREEP", "EXPLICIT",
          "EXPLICIT_DIR_FAIL", "EXPLICIT_DIR_NL"]
 RUNS = os.path.join(os.path.dirname(__file__), "cost_runs.json")
 

@@ -188,7 +188,10 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  *     backward-Euler update and the equilibrium take) + STEP_PAPER N (the paper stencil,
  *     whose Newton steps go through GMRES on its own Jacobian)
  *   with a net, once more: NET_SAG N x nodes / width x sag / mesh (a slack net's snow
- *     travels about its sag before the net holds it, its contacts changing on the way)
+ *     travels about its sag before the net holds it, its contacts changing on the way),
+ *     and per step NET_CREEP N x rho g sin(psi) H dt / eta_min (the creep strain a step
+ *     takes, the pack's basal shear stress over the softest layer's ice viscosity: the
+ *     further the snow moves in a step, the more Newton iterations its net takes)
  *   dynamic, per explicit step (av_dynamic_plan()): EXPLICIT N + EXPLICIT_DIR_FAIL D_fail
  *     + EXPLICIT_DIR_NL D_nl.
  *
@@ -214,27 +217,29 @@ enum {
     AV_COST_T_DIR_NL_STIFF,
     AV_COST_T_STEP_PAPER,
     AV_COST_T_NET_SAG,
+    AV_COST_T_NET_CREEP,
     AV_COST_T_EXPLICIT,
     AV_COST_T_EXPLICIT_DIR_FAIL,
     AV_COST_T_EXPLICIT_DIR_NL,
     AV_COST_TERMS
 };
-#define AV_COST_FLOOR_S 0.021
-#define AV_COST_SETUP_S 7.2e-06
-#define AV_COST_STEP_S 1.2e-07
-#define AV_COST_STEP_NET_S 4.7e-07
-#define AV_COST_STEP_FAIL_S 9.9e-08
-#define AV_COST_NODE_S 6.7e-06
+#define AV_COST_FLOOR_S 0.018
+#define AV_COST_SETUP_S 5e-06
+#define AV_COST_STEP_S 4.5e-07
+#define AV_COST_STEP_NET_S 0
+#define AV_COST_STEP_FAIL_S 1.8e-07
+#define AV_COST_NODE_S 6.9e-06
 #define AV_COST_DIR_FAIL_S 0
-#define AV_COST_DIR_NL_S 3.9e-08
+#define AV_COST_DIR_NL_S 1.1e-08
 #define AV_COST_DIR_NL_NET_S 3.5e-06
-#define AV_COST_NET_SETTLE_S 1.1e-06
-#define AV_COST_DIR_NL_STIFF_S 8.3e-08
-#define AV_COST_STEP_PAPER_S 8.5e-05
-#define AV_COST_NET_SAG_S 1.3e-06
-#define AV_COST_EXPLICIT_S 7.7e-08
+#define AV_COST_NET_SETTLE_S 9.9e-07
+#define AV_COST_DIR_NL_STIFF_S 7.5e-08
+#define AV_COST_STEP_PAPER_S 0.0001
+#define AV_COST_NET_CREEP_S 0.00069
+#define AV_COST_NET_SAG_S 1.4e-06
+#define AV_COST_EXPLICIT_S 7e-08
 #define AV_COST_EXPLICIT_DIR_FAIL_S 0
-#define AV_COST_EXPLICIT_DIR_NL_S 1.5e-08
+#define AV_COST_EXPLICIT_DIR_NL_S 1.2e-08
 /** Seconds per unit of each term, indexed by AV_COST_T_*. */
 extern const double av_cost_coef_s[AV_COST_TERMS];
 /** The scene's count of each term (units as above) into t. */

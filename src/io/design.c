@@ -689,6 +689,7 @@ const double av_cost_coef_s[AV_COST_TERMS] = {
     [AV_COST_T_DIR_NL_STIFF] = AV_COST_DIR_NL_STIFF_S,
     [AV_COST_T_STEP_PAPER] = AV_COST_STEP_PAPER_S,
     [AV_COST_T_NET_SAG] = AV_COST_NET_SAG_S,
+    [AV_COST_T_NET_CREEP] = AV_COST_NET_CREEP_S,
     [AV_COST_T_EXPLICIT] = AV_COST_EXPLICIT_S,
     [AV_COST_T_EXPLICIT_DIR_FAIL] = AV_COST_EXPLICIT_DIR_FAIL_S,
     [AV_COST_T_EXPLICIT_DIR_NL] = AV_COST_EXPLICIT_DIR_NL_S,
@@ -701,7 +702,7 @@ void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
     /* faces of a row as grid.c lays them out: below each cell (ground or up), between
      * neighbouring columns (and across periodic sides), to blocked walls */
     double row_faces = n2 + (n2 - 1) + periodic + 2 * blocked;
-    double rows = 0, dir_faces[3] = {0, 0, 0}, stiff_faces = 0;
+    double rows = 0, dir_faces[3] = {0, 0, 0}, stiff_faces = 0, basal = 0, eta_min = INFINITY;
     for (int i = 0; i < s->n_layers; i++) {
         const av_layer *l = &s->layers[i];
         int n = av_layer_rows(l->thickness_m, s->cell_m, av_rve_radius_m(l));
@@ -713,7 +714,13 @@ void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
             stiff_faces += n * row_faces * fabs(l->ice.exponent - 1.0) * decades;
         }
         failing |= !isinf(l->ice.failure_stress_pa);
+        basal += l->density_kg_m3 * l->thickness_m;
+        eta_min = fmin(eta_min, l->ice.viscosity_pa_s);
     }
+    /* the creep strain a step takes, in units of the ice's: the basal shear stress of the
+     * pack over the softest layer's ice viscosity, times the step (0 for elastic bonds) */
+    double creep =
+        basal * AV_G_M_S2 * sin(s->slope_deg * (3.14159265358979323846 / 180.0)) / eta_min;
     double nodes = av_design_net_nodes(s), size = rows * n2 + nodes;
     double dir_work = dir_faces[BONDS_FAILING] * s->n_theta * s->n_mu;
     double nl_work = dir_faces[BONDS_NONLINEAR] * s->n_theta * s->n_mu;
@@ -742,6 +749,7 @@ void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
     t[AV_COST_T_STEP_PAPER] = steps * size * (s->stencil == AV_STENCIL_PAPER);
     t[AV_COST_T_NET_SAG] =
         t[AV_COST_T_NET_SETTLE] * (net > 0.0 ? s->net.sag_m / s->net.mesh_m : 0.0);
+    t[AV_COST_T_NET_CREEP] = steps * size * net * creep * s->time_step_s;
 }
 
 double av_design_cost_s(const av_scene *s) {

@@ -22,10 +22,11 @@ def no_store_errors(*daemons):
 
 
 def medium_design(name):
-    """Seconds of solving (60 times the two-span net's duration): long enough to be seen
-    running, killed and taken over, short enough to finish within a test."""
+    """Seconds of solving (300 times the two-span net's duration, about 3 s with its error
+    estimate on one core): long enough to be seen running over more than one 2 s lease,
+    killed and taken over, short enough to finish within a test."""
     net = load_design("two_span")
-    d = variant(net, duration_s=net["simulation"]["duration_s"] * 60, name=name)
+    d = variant(net, duration_s=net["simulation"]["duration_s"] * 300, name=name)
     d["simulation"]["accuracy"] = "standard"
     return d
 

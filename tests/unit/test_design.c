@@ -358,7 +358,13 @@ static void test_cost_model(void **state) {
                                              [AV_COST_T_DIR_FAIL] = 4 * 8 * 119 * 48,
                                              [AV_COST_T_NET_SETTLE] = 555.0 * 75 / 6,
                                              /* sag 0.2 m on a 0.5 m mesh */
-                                             [AV_COST_T_NET_SAG] = 555.0 * 75 / 6 * 0.4});
+                                             [AV_COST_T_NET_SAG] = 555.0 * 75 / 6 * 0.4,
+                                             /* 0.8 m at 300 kg/m3 on 35 deg, eta 1e11 Pa s,
+                                              * 3600 s steps */
+                                             [AV_COST_T_NET_CREEP] =
+                                                 4 * 555 * 300 * 0.8 * 9.81 *
+                                                 sin(35.0 * 3.14159265358979323846 / 180.0) / 1e11 *
+                                                 3600});
     /* more cells cost more */
     double coarse = av_design_cost_s(&s);
     s.cell_m = 0.05;
