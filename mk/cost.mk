@@ -1,6 +1,6 @@
 # mk/cost.mk — the cost model's fit: `make bench-cost` runs every reference scene, hard
 # case, the example at each preset and periodic rows of 2-32 spans, and fits the seconds
-# per unit of each term of av_design_cost_s (bench/cost.py; figures in bench/cost.md).
+# per unit of each term of av_design_cost_s (bench/cost.py; figures in bench/solver.md).
 # `make bench-rows`: time per iteration against the row's length, and the linear pole
 # scene against SciPy's sparse LU (bench/rows.py).
 COST_TERMS := $(BUILD)/bench/cost_terms
