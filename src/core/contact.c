@@ -184,7 +184,7 @@ static int owner_at(const av_model *m, const node_index *ix, double c2, double c
     return owner;
 }
 
-/* Share of [c - h/2, c + h/2] inside [x - half, x + half], times h. */
+/* Length of [c - h/2, c + h/2] inside [x - half, x + half]. */
 static double overlap(double c, double h, double x, double half) {
     double lo = fmax(c - 0.5 * h, x - half), hi = fmin(c + 0.5 * h, x + half);
     return hi > lo ? hi - lo : 0.0;
@@ -364,8 +364,7 @@ static int held_by_node(const av_model *m, int c) {
 
 /* Share of the held cell's extent [c - h/2, c + h/2] inside the section [x - s/2, x + s/2]. */
 static double inside(double c, double h, double x, double half) {
-    double lo = fmax(c - 0.5 * h, x - half), hi = fmin(c + 0.5 * h, x + half);
-    return hi > lo ? (hi - lo) / h : 0.0;
+    return overlap(c, h, x, half) / h;
 }
 
 /* Distance of face f to the edge of the section holding one of its cells, and the share
