@@ -16,11 +16,10 @@
  * back to dynamic relaxation (relax.h) from the best state found.
  *
  * Where the tangent's full step is not acceptable, and a slack wire goes taut early in it,
- * the wires it would stretch past their rest length are predicted taut (predict_taut below)
- * and the step solved again:
- * the tension-only wire (54) linearised on its taut branch. The residual, the potential and
- * the acceptance of a step are those of the equations as they are: only the direction
- * changes, not the equilibrium.
+ * the wires it would stretch past their rest length are predicted taut (predict_taut below:
+ * the tension-only wire (54) linearised on its taut branch) and the step solved again. The
+ * residual, the potential and the acceptance of a step are those of the equations as they
+ * are: only the direction changes, not the equilibrium.
  *
  * The paper stencil's residual has no symmetric Jacobian; for it each iteration first tries
  * a step on that Jacobian, by GMRES preconditioned with the factor above (below).
