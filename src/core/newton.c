@@ -509,9 +509,10 @@ static double potential(av_model *m) {
  * at any damping ended 7 runs failed instead of 1. */
 enum { AV_STEP_DESCENDS, AV_STEP_HALVED_AT_MOST_ONCE, AV_STEP_FULL };
 
-/* Backtrack along step from x0 until the step is acceptable; returns 1 with the accepted
- * state in w->x, w->r, its residual norm in rnew and its potential in p_now. */
-static int backtrack(av_model *m, av_work *w, const double *x0, const double *step, double slope,
+/* Backtrack along step from x0 until the step is acceptable; returns the fraction of step
+ * accepted (0: none), with the accepted state in w->x, w->r, its residual norm in rnew and
+ * its potential in p_now. */
+static double backtrack(av_model *m, av_work *w, const double *x0, const double *step, double slope,
                      int rule, double rnorm, double *rnew, double *p_now) {
     int n = m->n_dof;
     int tries = rule == AV_STEP_FULL                  ? 1
@@ -527,10 +528,29 @@ static int backtrack(av_model *m, av_work *w, const double *x0, const double *st
             (rule != AV_STEP_HALVED_AT_MOST_ONCE && pnew <= *p_now - 1e-4 * alpha * slope)) {
             *rnew = r;
             *p_now = pnew;
-            return 1;
+            return alpha;
         }
     }
-    return 0;
+    return 0.0;
+}
+
+/* Levenberg-Marquardt's lambda after a step accepted at the fraction alpha of its length.
+ * A full step says the tangent held: lambda falls tenfold. A step cut to alpha met a
+ * potential about 1/alpha^2 stiffer along it than the tangent said — a taut wire nearly
+ * straight across the step stiffens as the square of its sideways travel, which the
+ * tangent's geometric stiffness T / l does not see — and lambda rises by that much (from
+ * at least AV_NEWTON_LAMBDA_CUT, at most AV_NEWTON_LAMBDA_CUT_MAX: D's bound doubled), so
+ * the next step leans towards the scaled gradient instead of taking the tangent's soft
+ * mode again. Before, lambda only rose on a step that nothing made acceptable: the deep
+ * row's first creep step (cases/reference/deep_row.json) took 230 iterations, 100 of them
+ * steps cut to 1/8-1/16 that each lowered the residual by 3 %; 501 iterations in all, now
+ * 368 (results within 1e-8). */
+#define AV_NEWTON_LAMBDA_CUT 1e-6
+#define AV_NEWTON_LAMBDA_CUT_MAX 1.0
+
+static double next_lambda(double lambda, double alpha) {
+    if (alpha >= 1.0) return fmax(lambda * 0.1, AV_NEWTON_LAMBDA0);
+    return fmin(fmax(lambda, AV_NEWTON_LAMBDA_CUT) / (alpha * alpha), AV_NEWTON_LAMBDA_CUT_MAX);
 }
 
 int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual) {
@@ -591,7 +611,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
          * the residual was thrown away and Newton stalled at its cap on slack nets). The
          * paper stencil's GMRES step descends no potential: it is judged by the residual. */
         double slope = src == AV_OK ? dot(step, w->r, n) : 0.0, rnew = INFINITY;
-        int accepted = 0;
+        double accepted = 0.0; /* the fraction of the step taken */
         if (src == AV_OK && paper) {
             int grc = gmres_step(m, w, &kr);
             if (grc == AV_ENOMEM) {
@@ -606,7 +626,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
             /* the tangent's full step first: where it is acceptable, as near an equilibrium,
              * no wire needs predicting */
             accepted = backtrack(m, w, x0, step, slope, AV_STEP_FULL, rnorm, &rnew, &p_now);
-            if (!accepted) {
+            if (accepted == 0.0) {
                 /* back to the trial at x0, whose tangent the predictions extend; each
                  * prediction is one more factorisation, counted as an iteration (the cap
                  * bounds the work) */
@@ -614,7 +634,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
                 av_dof_residual(m, w->x, w->r, w->cell_f);
                 memcpy(plain, step, sizeof(double) * (size_t)n);
             }
-            if (!accepted && first_taut(m, step) < AV_NEWTON_PREDICT_BEFORE) {
+            if (accepted == 0.0 && first_taut(m, step) < AV_NEWTON_PREDICT_BEFORE) {
                 memset(taut_too, 0, (size_t)m->net.n_wires);
                 int predicted = 0, prc = AV_OK, drop = 0;
                 for (int q = 0; prc == AV_OK && q < AV_NEWTON_PREDICT; q++) {
@@ -649,11 +669,11 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
                 memcpy(step, plain, sizeof(double) * (size_t)n);
             }
         }
-        if (!accepted && src == AV_OK && slope > 0.0)
+        if (accepted == 0.0 && src == AV_OK && slope > 0.0)
             accepted = backtrack(m, w, x0, step, slope, AV_STEP_DESCENDS, rnorm, &rnew, &p_now);
-        if (accepted) {
+        if (accepted > 0.0) {
             rnorm = rnew;
-            lambda = fmax(lambda * 0.1, AV_NEWTON_LAMBDA0);
+            lambda = paper ? fmax(lambda * 0.1, AV_NEWTON_LAMBDA0) : next_lambda(lambda, accepted);
             continue;
         }
         /* no progress: back to the last state, more regularisation */

@@ -48,7 +48,7 @@ typedef struct fixed_outcome {
     int designs, unstable, failed;
     long iterations;
 } fixed_outcome;
-static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 44062L}, {200, 18, 2, 104258L}};
+static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 43202L}, {200, 18, 2, 103196L}};
 
 /* --- the generator --- */
 
