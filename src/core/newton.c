@@ -274,6 +274,66 @@ static int predict_taut(const av_model *m, const double *step, unsigned char *ta
     return added;
 }
 
+/* The predicted wires' own factor. A wire slack at the trial (no tension, so no geometric
+ * stiffness) that the step takes as taut adds E S / l0 n n^T to its ends' block, n = d / l:
+ * the rank-one term c c^T of c = sqrt(E S / l0) (-n at end 0, n at end 1). So the factor
+ * held — the trial's tangent with the wires in_factor marks — is updated by the wires newly
+ * predicted and downdated by those dropped (CHOLMOD's update/downdate of a sparse factor)
+ * instead of assembling and factoring the tangent again, which on the example took two
+ * thirds of the run. Where CHOLMOD cannot, the tangent is factored again. */
+typedef struct predicted {
+    unsigned char *in_factor; /* per wire: its term is in the factor held */
+    int *p, *i;               /* the terms' columns, at most 6 rows each */
+    double *x;
+} predicted;
+
+/* Wire w's column c into i, x; returns its number of entries. */
+static int wire_column(const av_model *m, int w, int *i, double *x) {
+    const av_net *net = &m->net;
+    int a = net->wire[w][0], b = net->wire[w][1], k = 0;
+    double d[3];
+    av_net_wire_vector(net, w, (const double(*)[3])m->xt, d);
+    double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    double scale = sqrt(net->es_n[w] / net->l0_m[w]) / l;
+    for (int c = 0; c < 3; c++) {
+        int ia = m->node_dof[a][c], ib = m->node_dof[b][c];
+        if (ia >= 0) {
+            i[k] = ia;
+            x[k++] = -scale * d[c];
+        }
+        if (ib >= 0) {
+            i[k] = ib;
+            x[k++] = scale * d[c];
+        }
+    }
+    return k;
+}
+
+/* Adds (update) the terms of the wires taut_too marks 1 that the factor lacks, or removes
+ * (!update) those it holds that taut_too no longer marks. */
+static int predicted_updown(av_model *m, av_work *w, predicted *pr, const unsigned char *taut_too,
+                            int update) {
+    int k = 0;
+    pr->p[0] = 0;
+    for (int q = 0; q < m->net.n_wires; q++) {
+        if ((taut_too[q] == 1) == !!pr->in_factor[q] || (taut_too[q] == 1) != update) continue;
+        pr->p[k + 1] = pr->p[k] + wire_column(m, q, pr->i + pr->p[k], pr->x + pr->p[k]);
+        k++;
+        pr->in_factor[q] = (unsigned char)update;
+    }
+    return av_sparse_updown(w->sparse, update, k, pr->p, pr->i, pr->x);
+}
+
+static int predicted_factor(av_model *m, av_work *w, double lambda, const unsigned char *taut_too,
+                            predicted *pr, face_cache *fk) {
+    int rc = predicted_updown(m, w, pr, taut_too, 1);
+    if (rc == AV_OK) rc = predicted_updown(m, w, pr, taut_too, 0);
+    if (rc != AV_ENOCONV) return rc;
+    for (int q = 0; q < m->net.n_wires; q++)
+        pr->in_factor[q] = taut_too[q] == 1;
+    return tangent_factor(m, w, lambda, taut_too, fk, 1); /* x0's D */
+}
+
 /* The least fraction of step at which a wire slack at the trial reaches its rest length
  * (1 if none does): |d + t e| = l0 for the wire's vector d and the change e the step makes
  * to it. The prediction pays where the line search would cut the step short, where a wire
@@ -513,7 +573,7 @@ enum { AV_STEP_DESCENDS, AV_STEP_HALVED_AT_MOST_ONCE, AV_STEP_FULL };
  * accepted (0: none), with the accepted state in w->x, w->r, its residual norm in rnew and
  * its potential in p_now. */
 static double backtrack(av_model *m, av_work *w, const double *x0, const double *step, double slope,
-                     int rule, double rnorm, double *rnew, double *p_now) {
+                        int rule, double rnorm, double *rnew, double *p_now) {
     int n = m->n_dof;
     int tries = rule == AV_STEP_FULL                  ? 1
                 : rule == AV_STEP_HALVED_AT_MOST_ONCE ? 2
@@ -564,9 +624,13 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
     face_cache fk = {malloc(sizeof(double) * (size_t)(m->n_faces + 1)), 0};
     /* the paper stencil's steps go through GMRES on the tangent's factor: no prediction */
     int predict = m->has_net && m->net.n_wires > 0 && !paper;
-    unsigned char *taut_too = predict ? malloc((size_t)m->net.n_wires) : NULL;
-    if (!step || !x0 || !rhs || !plain || !fk.k || (predict && !taut_too) ||
-        (paper && krylov_init(&kr, n) != AV_OK)) {
+    size_t n_wires = predict ? (size_t)m->net.n_wires : 0;
+    unsigned char *taut_too = predict ? malloc(n_wires) : NULL;
+    predicted pr = {malloc(n_wires + 1), malloc(sizeof(int) * (n_wires + 1)),
+                    malloc(sizeof(int) * 6 * (n_wires + 1)),
+                    malloc(sizeof(double) * 6 * (n_wires + 1))};
+    if (!step || !x0 || !rhs || !plain || !fk.k || (predict && !taut_too) || !pr.in_factor ||
+        !pr.p || !pr.i || !pr.x || (paper && krylov_init(&kr, n) != AV_OK)) {
         rc = AV_ENOMEM;
         goto cleanup;
     }
@@ -635,7 +699,8 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
                 memcpy(plain, step, sizeof(double) * (size_t)n);
             }
             if (accepted == 0.0 && first_taut(m, step) < AV_NEWTON_PREDICT_BEFORE) {
-                memset(taut_too, 0, (size_t)m->net.n_wires);
+                memset(taut_too, 0, n_wires);
+                memset(pr.in_factor, 0, n_wires); /* the factor is the trial's tangent's */
                 int predicted = 0, prc = AV_OK, drop = 0;
                 for (int q = 0; prc == AV_OK && q < AV_NEWTON_PREDICT; q++) {
                     memcpy(rhs, w->r, sizeof(double) * (size_t)n);
@@ -652,7 +717,7 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
                     it++;
                     ++*iterations;
                     predicted = 1;
-                    prc = tangent_factor(m, w, lambda, taut_too, &fk, 1); /* x0's D */
+                    prc = predicted_factor(m, w, lambda, taut_too, &pr, &fk);
                     if (prc == AV_OK) prc = tangent_apply(m, w, rhs, step);
                 }
                 if (prc == AV_ENOMEM) {
@@ -691,5 +756,9 @@ cleanup:
     free(plain);
     free(fk.k);
     free(taut_too);
+    free(pr.in_factor);
+    free(pr.p);
+    free(pr.i);
+    free(pr.x);
     return rc;
 }

@@ -19,6 +19,10 @@
  * column. The caller may key a pattern (a hash of what it depends on) and skip building it
  * while the key holds.
  *
+ * A factor can also be changed by a few rank-one terms without factoring again (CHOLMOD's
+ * Modify module, cholmod_updown: the factor becomes L D L^T, and the next factorisation
+ * makes it L L^T again): the Newton step's predicted wires (newton.c) each add one.
+ *
  * One av_sparse, with its own cholmod_common, belongs to one solver's scratch (av_work):
  * never shared between threads.
  */
@@ -38,7 +42,8 @@ struct av_sparse {
     int *cp, *ci;           /* the pairs' pattern in compressed columns */
     cholmod_sparse *a;      /* the matrix: lower triangle, sorted columns */
     cholmod_factor *l;      /* its symbolic analysis, then its numeric factor */
-    double *factored;       /* the values l was factored from, NULL if none */
+    double *factored;       /* the values l was factored from, NULL if none or changed */
+    int held;               /* l holds a numeric factor that solves may use */
     cholmod_dense *b, *x;   /* right-hand side and solution */
     cholmod_dense *y, *e;   /* cholmod_solve2's workspace */
     unsigned long long key; /* the caller's key of the pattern held, if keyed */
@@ -71,6 +76,7 @@ static void drop_matrix(av_sparse *s) {
     cholmod_free_dense(&s->e, &s->c);
     free(s->factored);
     s->factored = NULL;
+    s->held = 0;
     s->keyed = 0;
 }
 
@@ -229,17 +235,72 @@ int av_sparse_factor(av_sparse *s) {
     if (s->factored && !memcmp(s->factored, s->a->x, sizeof(double) * nnz)) return AV_OK;
     free(s->factored);
     s->factored = NULL;
+    s->held = 0;
     if (!cholmod_factorize(s->a, s->l, &s->c)) return AV_ENOMEM;
     if (s->c.status == CHOLMOD_NOT_POSDEF || s->l->minor < (size_t)s->n) return AV_ENOCONV;
     if (s->c.status != CHOLMOD_OK) return AV_ENOMEM;
     s->factored = malloc(sizeof(double) * (nnz + 1));
     if (!s->factored) return AV_ENOMEM;
     memcpy(s->factored, s->a->x, sizeof(double) * nnz);
+    s->held = 1;
     return AV_OK;
 }
 
+int av_sparse_updown(av_sparse *s, int update, int k, const int *p, const int *i, const double *x) {
+    if (!s->held) return AV_ENOCONV;
+    /* the factor is no longer that of the matrix's values: the next factor() factors */
+    free(s->factored);
+    s->factored = NULL;
+    if (k == 0) return AV_OK;
+    int n = s->n, *perm = s->l->Perm;
+    int *inv = malloc(sizeof(int) * (size_t)n);
+    cholmod_sparse *c = inv ? cholmod_allocate_sparse((size_t)n, (size_t)k, (size_t)p[k], 1, 1, 0,
+                                                      CHOLMOD_REAL, &s->c)
+                            : NULL;
+    if (!c) {
+        free(inv);
+        return AV_ENOMEM;
+    }
+    for (int q = 0; q < n; q++)
+        inv[perm[q]] = q;
+    /* C's rows in the factor's order (L L^T factors P A P^T), each column sorted, repeats
+     * summed */
+    int *cp = c->p, *ci = c->i, out = 0;
+    double *cx = c->x;
+    for (int j = 0; j < k; j++) {
+        cp[j] = out;
+        for (int q = p[j]; q < p[j + 1]; q++) {
+            int row = inv[i[q]], at = out;
+            while (at > cp[j] && ci[at - 1] > row)
+                at--;
+            if (at > cp[j] && ci[at - 1] == row) {
+                cx[at - 1] += x[q];
+                continue;
+            }
+            memmove(ci + at + 1, ci + at, sizeof(int) * (size_t)(out - at));
+            memmove(cx + at + 1, cx + at, sizeof(double) * (size_t)(out - at));
+            ci[at] = row;
+            cx[at] = x[q];
+            out++;
+        }
+    }
+    cp[k] = out;
+    free(inv);
+    int ok = cholmod_updown(update, c, s->l, &s->c) && s->c.status == CHOLMOD_OK;
+    cholmod_free_sparse(&c, &s->c);
+    /* the factor is L D L^T now, D on L's diagonal: a downdate past definiteness leaves a
+     * pivot that is not positive, which cholmod_updown does not report */
+    const int *lp = s->l->p;
+    const double *lx = s->l->x;
+    for (int j = 0; ok && j < n; j++)
+        ok = s->l->is_ll || lx[lp[j]] > 0.0;
+    if (ok) return AV_OK;
+    s->held = 0;
+    return s->c.status == CHOLMOD_OUT_OF_MEMORY ? AV_ENOMEM : AV_ENOCONV;
+}
+
 int av_sparse_solve(av_sparse *s, const double *r, double *x) {
-    if (!s->factored) return AV_ENOCONV;
+    if (!s->held) return AV_ENOCONV;
     memcpy(s->b->x, r, sizeof(double) * (size_t)s->n);
     if (!cholmod_solve2(CHOLMOD_A, s->l, s->b, NULL, &s->x, NULL, &s->y, &s->e, &s->c))
         return AV_ENOMEM;

@@ -2,8 +2,9 @@
  * test_sparse.c — the tangent's sparse Cholesky (src/core/sparse.c): solutions against
  * GSL's dense Cholesky of the same matrix (an independent factorisation), a pattern that
  * is kept while it holds and analysed anew when it changes, the refactorisation skipped
- * for equal values, and the errors: a pair outside the pattern, a matrix that is not
- * positive definite, a solve without a factor.
+ * for equal values, a factor changed by rank-one terms (update and downdate) against the
+ * dense factor of the changed matrix, and the errors: a pair outside the pattern, a matrix
+ * that is not positive definite, a solve without a factor.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -164,6 +165,91 @@ static void test_keys_and_any_order(void **state) {
     av_sparse_free(s);
 }
 
+/* C's columns for the update test: (row, value) pairs, a column ending at row -1. */
+typedef struct term {
+    int row[4];
+    double v[4];
+} term;
+
+/* The largest difference between s's solution for b and the dense Cholesky solution of the
+ * ring plus sign times the terms' c c^T, relative to the solution's size. */
+static double updown_error(av_sparse *s, const ring *r, const term *t, int nt, double sign) {
+    int n = r->n;
+    dense d = {gsl_matrix_calloc((size_t)n, (size_t)n)};
+    ring_pairs(r, add_dense, &d);
+    for (int k = 0; k < nt; k++)
+        for (int p = 0; p < 4 && t[k].row[p] >= 0; p++)
+            for (int q = 0; q < 4 && t[k].row[q] >= 0; q++)
+                *gsl_matrix_ptr(d.a, (size_t)t[k].row[p], (size_t)t[k].row[q]) +=
+                    sign * t[k].v[p] * t[k].v[q];
+    double *b = malloc(sizeof(double) * (size_t)n), *x = malloc(sizeof(double) * (size_t)n);
+    for (int i = 0; i < n; i++)
+        b[i] = cos(0.5 * i) + 1.0;
+    assert_int_equal(av_sparse_solve(s, b, x), AV_OK);
+    gsl_vector_view bv = gsl_vector_view_array(b, (size_t)n);
+    gsl_vector *xd = gsl_vector_alloc((size_t)n);
+    assert_int_equal(gsl_linalg_cholesky_decomp1(d.a), 0);
+    assert_int_equal(gsl_linalg_cholesky_solve(d.a, &bv.vector, xd), 0);
+    double worst = 0.0, scale = 0.0;
+    for (int i = 0; i < n; i++) {
+        worst = fmax(worst, fabs(x[i] - gsl_vector_get(xd, (size_t)i)));
+        scale = fmax(scale, fabs(gsl_vector_get(xd, (size_t)i)));
+    }
+    gsl_vector_free(xd);
+    gsl_matrix_free(d.a);
+    free(b);
+    free(x);
+    return worst / scale;
+}
+
+/* Terms t[from .. to) as the compressed columns av_sparse_updown takes. */
+static int updown(av_sparse *s, int update, const term *t, int from, int to) {
+    int p[8] = {0}, i[32];
+    double x[32];
+    for (int k = from; k < to; k++) {
+        int at = p[k - from];
+        for (int q = 0; q < 4 && t[k].row[q] >= 0; q++, at++) {
+            i[at] = t[k].row[q];
+            x[at] = t[k].v[q];
+        }
+        p[k - from + 1] = at;
+    }
+    return av_sparse_updown(s, update, to - from, p, i, x);
+}
+
+/* A factor changed by rank-one terms inside the pattern solves as the changed matrix's own
+ * factor; taking a term back off solves as before it; the next factorisation of new values
+ * is that of a fresh factor. */
+static void test_update_and_downdate(void **state) {
+    (void)state;
+    av_sparse *s = av_sparse_new();
+    ring r = {120, 17, 3.0, 1e-2};
+    /* a wire's term between unknowns coupled in the ring (i, i + 1 and i, i + 17), one
+     * with a row given twice (its values summed) */
+    const term t[3] = {{{3, 4, -1, -1}, {2.0, -2.0, 0, 0}},
+                       {{10, 27, 10, -1}, {1.5, -4.0, 1.0, 0}},
+                       {{119, 0, -1, -1}, {-30.0, 30.0, 0, 0}}};
+    double b[120], x[120];
+    for (int i = 0; i < 120; i++)
+        b[i] = 1.0;
+    check_ring(s, &r, 1);
+    assert_int_equal(updown(s, 1, t, 0, 3), AV_OK);
+    assert_true(updown_error(s, &r, t, 3, 1.0) <= 1e-10);
+    assert_int_equal(updown(s, 0, t, 2, 3), AV_OK); /* the third off again */
+    assert_true(updown_error(s, &r, t, 2, 1.0) <= 1e-10);
+    /* the same values factored again: not skipped, since the factor was changed */
+    check_ring(s, &r, 0);
+    r.k = 7.0;
+    check_ring(s, &r, 0);
+    /* a downdate past definiteness: refused, and nothing is held to solve with */
+    const term big = {{5, -1, -1, -1}, {1e3, 0, 0, 0}};
+    assert_int_equal(updown(s, 0, &big, 0, 1), AV_ENOCONV);
+    assert_int_equal(av_sparse_solve(s, b, x), AV_ENOCONV);
+    assert_int_equal(updown(s, 1, t, 0, 1), AV_ENOCONV); /* no factor to change */
+    check_ring(s, &r, 0);
+    av_sparse_free(s);
+}
+
 static void test_errors(void **state) {
     (void)state;
     av_sparse *s = av_sparse_new();
@@ -199,6 +285,7 @@ int main(void) {
         cmocka_unit_test(test_solves_as_dense_cholesky),
         cmocka_unit_test(test_equal_values_keep_the_factor),
         cmocka_unit_test(test_keys_and_any_order),
+        cmocka_unit_test(test_update_and_downdate),
         cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests_name("sparse", tests, NULL, NULL);
