@@ -259,8 +259,9 @@ int av_sparse_add(av_sparse *s, int i, int j, double v);
 int av_sparse_factor(av_sparse *s);
 /* The factor held, of A, made that of A + C C^T (update) or A - C C^T (downdate): C has k
  * columns, column j its rows i[p[j]] .. i[p[j + 1] - 1] (repeats summed) with values x,
- * inside the pattern. AV_ENOCONV when the result is not positive definite or there is no
- * factor (then none is held: factor again), AV_ENOMEM. */
+ * inside the pattern. AV_ENOCONV when there is no factor, the result is not positive
+ * definite (then none is held) or the update would cost more than factoring again (then
+ * the factor is unchanged): factor again; AV_ENOMEM. */
 int av_sparse_updown(av_sparse *s, int update, int k, const int *p, const int *i, const double *x);
 int av_sparse_solve(av_sparse *s, const double *r, double *x);
 

@@ -44,6 +44,9 @@ struct av_sparse {
     cholmod_factor *l;      /* its symbolic analysis, then its numeric factor */
     double *factored;       /* the values l was factored from, NULL if none or changed */
     int held;               /* l holds a numeric factor that solves may use */
+    int changed;            /* l was updated since it was factored */
+    double flops;           /* a factorisation's work: the sum of L's column counts squared */
+    unsigned char *seen;    /* per column of L, for the work of an update */
     cholmod_dense *b, *x;   /* right-hand side and solution */
     cholmod_dense *y, *e;   /* cholmod_solve2's workspace */
     unsigned long long key; /* the caller's key of the pattern held, if keyed */
@@ -85,6 +88,7 @@ void av_sparse_free(av_sparse *s) {
     drop_matrix(s);
     free(s->pair);
     free(s->slot);
+    free(s->seen);
     free(s->cp);
     free(s->ci);
     if (s->started) cholmod_finish(&s->c);
@@ -208,6 +212,13 @@ int av_sparse_pattern_end(av_sparse *s) {
     memset(s->a->x, 0, sizeof(double) * nnz);
     s->l = cholmod_analyze(s->a, &s->c);
     if (!s->l) return AV_ENOMEM;
+    const int *count = s->l->ColCount;
+    s->flops = 0.0;
+    for (int j = 0; j < n; j++)
+        s->flops += (double)count[j] * count[j];
+    unsigned char *seen = realloc(s->seen, (size_t)n + 1);
+    if (!seen) return AV_ENOMEM;
+    s->seen = seen;
     return place_pairs(s);
 }
 
@@ -236,6 +247,12 @@ int av_sparse_factor(av_sparse *s) {
     free(s->factored);
     s->factored = NULL;
     s->held = 0;
+    if (s->changed) {
+        /* back to the symbolic factor: factoring into one updated leaves L unpacked, and
+         * the factorisation slower */
+        if (!cholmod_change_factor(CHOLMOD_PATTERN, 1, 0, 1, 1, s->l, &s->c)) return AV_ENOMEM;
+        s->changed = 0;
+    }
     if (!cholmod_factorize(s->a, s->l, &s->c)) return AV_ENOMEM;
     if (s->c.status == CHOLMOD_NOT_POSDEF || s->l->minor < (size_t)s->n) return AV_ENOCONV;
     if (s->c.status != CHOLMOD_OK) return AV_ENOMEM;
@@ -244,6 +261,30 @@ int av_sparse_factor(av_sparse *s) {
     memcpy(s->factored, s->a->x, sizeof(double) * nnz);
     s->held = 1;
     return AV_OK;
+}
+
+/* The work of updating L by C (rows in L's order): each column of C changes the columns of
+ * L on the path up the elimination tree from its first row, CHOLMOD takes the columns
+ * together, so about k times the column counts over the union of the paths. An update
+ * whose work is above AV_SPARSE_UPDATE_MAX times a factorisation's (the sum of the column
+ * counts squared) is not made: on the periodic rows of bench/rows.py at draft, the 32-span
+ * row took 9.4 s of CPU updating always, 7.6 s factoring again always, 6.2 s with the
+ * bound at 4 (6.3-6.4 s at 2 to 16, 7.8 s at 0.25); the example 0.77 s at 2 to 16. */
+#define AV_SPARSE_UPDATE_MAX 4.0
+
+static double update_work(av_sparse *s, const cholmod_sparse *c) {
+    const int *lp = s->l->p, *li = s->l->i, *lnz = s->l->nz, *cp = c->p, *ci = c->i;
+    int n = s->n, k = (int)c->ncol;
+    double work = 0.0;
+    memset(s->seen, 0, (size_t)n);
+    for (int j = 0; j < k; j++)
+        for (int q = cp[j]; q < cp[j + 1]; q++)
+            for (int col = ci[q]; col >= 0 && !s->seen[col];) {
+                s->seen[col] = 1;
+                work += lnz[col];
+                col = lnz[col] > 1 ? li[lp[col] + 1] : -1; /* its parent */
+            }
+    return work * k;
 }
 
 int av_sparse_updown(av_sparse *s, int update, int k, const int *p, const int *i, const double *x) {
@@ -286,6 +327,13 @@ int av_sparse_updown(av_sparse *s, int update, int k, const int *p, const int *i
     }
     cp[k] = out;
     free(inv);
+    if (update_work(s, c) > AV_SPARSE_UPDATE_MAX * s->flops) {
+        /* many columns whose paths up L's elimination tree span a long row: factoring
+         * again is cheaper */
+        cholmod_free_sparse(&c, &s->c);
+        return AV_ENOCONV;
+    }
+    s->changed = 1;
     int ok = cholmod_updown(update, c, s->l, &s->c) && s->c.status == CHOLMOD_OK;
     cholmod_free_sparse(&c, &s->c);
     /* the factor is L D L^T now, D on L's diagonal: a downdate past definiteness leaves a
