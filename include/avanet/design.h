@@ -190,9 +190,10 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  *     whose Newton steps go through GMRES on its own Jacobian)
  *   with a net, once more: NET_SAG N x nodes / width x sag / mesh (a slack net's snow
  *     travels about its sag before the net holds it, its contacts changing on the way),
- *     and per step NET_CREEP N x rho g sin(psi) H dt / eta_min (the creep strain a step
- *     takes, the pack's basal shear stress over the softest layer's ice viscosity: the
- *     further the snow moves in a step, the more Newton iterations its net takes)
+ *     and per step after the second NET_CREEP N x rho g sin(psi) H dt / eta_min (the creep
+ *     strain a step takes, the pack's basal shear stress over the softest layer's ice
+ *     viscosity: the further the snow moves in a step, the more Newton iterations its net
+ *     takes; the first two steps' are NET_SETTLE's, the net settling onto the pack)
  *   dynamic, per explicit step (av_dynamic_plan()): EXPLICIT N + EXPLICIT_DIR_FAIL D_fail
  *     + EXPLICIT_DIR_NL D_nl.
  *
@@ -225,20 +226,20 @@ enum {
     AV_COST_TERMS
 };
 #define AV_COST_FLOOR_S 0.018
-#define AV_COST_SETUP_S 5e-06
-#define AV_COST_STEP_S 4.5e-07
-#define AV_COST_STEP_NET_S 0
-#define AV_COST_STEP_FAIL_S 1.8e-07
-#define AV_COST_NODE_S 6.9e-06
+#define AV_COST_SETUP_S 7.5e-06
+#define AV_COST_STEP_S 1.4e-07
+#define AV_COST_STEP_NET_S 3.5e-07
+#define AV_COST_STEP_FAIL_S 0
+#define AV_COST_NODE_S 3.3e-06
 #define AV_COST_DIR_FAIL_S 0
-#define AV_COST_DIR_NL_S 1.1e-08
-#define AV_COST_DIR_NL_NET_S 3.5e-06
-#define AV_COST_NET_SETTLE_S 9.9e-07
-#define AV_COST_DIR_NL_STIFF_S 7.5e-08
-#define AV_COST_STEP_PAPER_S 0.0001
-#define AV_COST_NET_CREEP_S 0.00069
-#define AV_COST_NET_SAG_S 1.4e-06
-#define AV_COST_EXPLICIT_S 7e-08
+#define AV_COST_DIR_NL_S 1.3e-09
+#define AV_COST_DIR_NL_NET_S 2.8e-06
+#define AV_COST_NET_SETTLE_S 6.2e-07
+#define AV_COST_DIR_NL_STIFF_S 7.6e-08
+#define AV_COST_STEP_PAPER_S 9.1e-05
+#define AV_COST_NET_CREEP_S 0.0059
+#define AV_COST_NET_SAG_S 7.8e-07
+#define AV_COST_EXPLICIT_S 6.8e-08
 #define AV_COST_EXPLICIT_DIR_FAIL_S 0
 #define AV_COST_EXPLICIT_DIR_NL_S 1.2e-08
 /** Seconds per unit of each term, indexed by AV_COST_T_*. */

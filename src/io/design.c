@@ -749,7 +749,9 @@ void av_design_cost_terms(const av_scene *s, double t[AV_COST_TERMS]) {
     t[AV_COST_T_STEP_PAPER] = steps * size * (s->stencil == AV_STENCIL_PAPER);
     t[AV_COST_T_NET_SAG] =
         t[AV_COST_T_NET_SETTLE] * (net > 0.0 ? s->net.sag_m / s->net.mesh_m : 0.0);
-    t[AV_COST_T_NET_CREEP] = steps * size * net * creep * s->time_step_s;
+    /* the net's first two steps settle it onto the pack (NET_SETTLE): a run of one or two
+     * steps of fast creep (stiff_net_5cm_mesh, net_folds_onto_itself) costs no more */
+    t[AV_COST_T_NET_CREEP] = fmax(steps - 2.0, 0.0) * size * net * creep * s->time_step_s;
 }
 
 double av_design_cost_s(const av_scene *s) {
