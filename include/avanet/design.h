@@ -65,7 +65,8 @@ void av_result_headlines(const av_result *r, double f[AV_HEADLINES]);
 
 typedef struct av_preset {
     double cell_m, time_step_s;
-    int n_theta, n_mu;
+    int n_theta, n_mu;               /**< quadrature where some bonds are non-linear */
+    int n_theta_linear, n_mu_linear; /**< where every bond is linear (see av_preset_quadrature) */
     double tolerance;
     double expected_error; /**< measured, relative (0.01 = 1 %), worst over the figures */
     double figure_error[AV_HEADLINES]; /**< measured per headline figure; NAN: unmeasured */
@@ -73,6 +74,15 @@ typedef struct av_preset {
 
 /** The preset of an accuracy level (static storage). */
 const av_preset *av_accuracy_preset(av_accuracy accuracy);
+
+/**
+ * The preset's quadrature [n_theta, n_mu] for the scene's bonds: a linear bond keeps a
+ * state per direction only once it fails (its intact stiffness is one tensor per face), so
+ * where every layer's bonds are linear more directions cost next to nothing and resolve
+ * where bonds fail; non-linear bonds carry a stress per direction at every face, their
+ * cost in proportion.
+ */
+void av_preset_quadrature(const av_preset *p, const av_scene *s, int q[2]);
 
 /**
  * The measured expected error (relative) of the scene's preset when the scene runs it

@@ -47,13 +47,15 @@
  * cell condition (47) allows there. The step halves with each preset because a net's
  * contacts are renewed once a step, an error first order in it. The loaded nets of
  * cases/reference/deep_row and free_row show what those scenes could not: on the largest
- * tension and anchor force draft, standard and fine are 13 %, 5.7 % and 1.6 % off, and time
- * step and quadrature count too where bonds fail (docs/accuracy.md).
+ * tension and anchor force draft, standard and fine were 13 %, 5.7 % and 1.6 % off, and
+ * time step and quadrature count too where bonds fail (docs/accuracy.md). Each preset has
+ * two quadratures: one for scenes whose bonds are all linear, where directions cost only
+ * where bonds fail, and a coarser one where some are non-linear (av_preset_quadrature).
  */
 static const av_preset k_presets[3] = {
-    {0.10, 3600.0, 8, 6, 1e-3, AV_PRESET_ERRORS_DRAFT},
-    {0.05, 1800.0, 12, 8, 1e-4, AV_PRESET_ERRORS_STANDARD},
-    {0.0125, 900.0, 16, 12, 1e-5, AV_PRESET_ERRORS_FINE},
+    {0.10, 3600.0, 8, 6, 16, 12, 1e-3, AV_PRESET_ERRORS_DRAFT},
+    {0.05, 1800.0, 12, 8, 24, 16, 1e-4, AV_PRESET_ERRORS_STANDARD},
+    {0.0125, 900.0, 16, 12, 32, 24, 1e-5, AV_PRESET_ERRORS_FINE},
 };
 
 const av_preset *av_accuracy_preset(av_accuracy accuracy) {
@@ -61,11 +63,24 @@ const av_preset *av_accuracy_preset(av_accuracy accuracy) {
     return &k_presets[accuracy];
 }
 
+/* Linear bonds that fail: cases/reference/free_row's largest tension at draft is 12 % off
+ * with [8, 6], 7.9 % with [16, 12], for 1 % more time; at standard 5.5 % with [12, 8],
+ * 4.6 % with [24, 16], for 3 % more (docs/accuracy.md). */
+void av_preset_quadrature(const av_preset *p, const av_scene *s, int q[2]) {
+    int linear = s->n_layers > 0;
+    for (int i = 0; i < s->n_layers; i++)
+        linear &= s->layers[i].ice.exponent == 1.0;
+    q[0] = linear ? p->n_theta_linear : p->n_theta;
+    q[1] = linear ? p->n_mu_linear : p->n_mu;
+}
+
 double av_scene_expected_error(const av_scene *s) {
     const av_preset *p = av_accuracy_preset(s->accuracy);
     int same_step = s->time_step_s == p->time_step_s ||
                     (s->time_step_s == s->duration_s && s->duration_s < p->time_step_s);
-    if (s->cell_m == p->cell_m && same_step && s->n_theta == p->n_theta && s->n_mu == p->n_mu &&
+    int q[2];
+    av_preset_quadrature(p, s, q);
+    if (s->cell_m == p->cell_m && same_step && s->n_theta == q[0] && s->n_mu == q[1] &&
         s->tolerance == p->tolerance)
         return p->expected_error;
     return -1.0;
@@ -425,8 +440,10 @@ static void parse_simulation(const cJSON *root, av_scene *s, av_errors *e, parse
     s->cell_m = ps->cell_given ? cell_m : pre->cell_m;
     s->time_step_s = ps->step_given ? dt : fmin(pre->time_step_s, s->duration_s);
     if (!quad_given) {
-        s->n_theta = pre->n_theta;
-        s->n_mu = pre->n_mu;
+        int q[2];
+        av_preset_quadrature(pre, s, q);
+        s->n_theta = q[0];
+        s->n_mu = q[1];
     }
     s->tolerance = isnan(tolerance) ? pre->tolerance : tolerance;
     s->output_every_s = isnan(every_s) ? s->time_step_s : every_s;

@@ -17,9 +17,9 @@
 
 /* One line per preset, as design.c's k_presets reads them. */
 /* clang-format off */
-#define AV_PRESET_ERRORS_DRAFT 0.23, {0.02, 0.13, 0.13, 0.028, 0.057}
-#define AV_PRESET_ERRORS_STANDARD 0.25, {0.017, 0.055, 0.056, 0.0085, 0.019}
-#define AV_PRESET_ERRORS_FINE 0.15, {0.0044, 0.015, 0.015, 0.0034, 0.0024}
+#define AV_PRESET_ERRORS_DRAFT 0.21, {0.02, 0.084, 0.083, 0.027, 0.051}
+#define AV_PRESET_ERRORS_STANDARD 0.16, {0.017, 0.051, 0.052, 0.0085, 0.015}
+#define AV_PRESET_ERRORS_FINE 0.11, {0.0046, 0.0076, 0.0087, 0.0047, 0.0024}
 /* clang-format on */
 
 #endif

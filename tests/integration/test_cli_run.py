@@ -75,7 +75,8 @@ def test_column_driving_force_is_the_weight_down_the_slope():
     # rho g sin(psi) H w L = 300 x 9.81 x sin 30 x 1.0 x 1.0 x 5.0
     assert math.isclose(r["balance"]["driving_n"], 300 * 9.81 * 0.5 * 5.0, rel_tol=1e-9)
     assert_balanced(r)
-    assert r["numerics"]["cells"][1] == 10 and r["numerics"]["quadrature"] == [8, 6]  # draft: 0.1 m
+    # draft: 0.1 m cells; linear bonds: [16, 12] directions
+    assert r["numerics"]["cells"][1] == 10 and r["numerics"]["quadrature"] == [16, 12]
     assert "mass_scaling" not in r["numerics"]
     # the guideline for H = 1 m at 300 kg/m^3 on 30 degrees, class III, by hand:
     # H_v^2 = 1 / cos^2 30 = 4/3, K = 0.76 sin 60, N = 2.0

@@ -157,7 +157,8 @@ static void test_presets(void **state) {
     static const char *const names[] = {"draft", "standard", "fine"};
     static const double cell[] = {0.1, 0.05, 0.0125}, dt[] = {3600, 1800, 900},
                         tol[] = {1e-3, 1e-4, 1e-5};
-    static const int nt[] = {8, 12, 16}, nm[] = {6, 8, 12};
+    /* the design's bonds are linear: the presets' quadrature for linear bonds */
+    static const int nt[] = {16, 24, 32}, nm[] = {12, 16, 24};
     for (int a = 0; a < 3; a++) {
         char sim[256];
         snprintf(sim, sizeof sim, "{\"duration_s\": 86400, \"accuracy\": \"%s\", \"cell_m\": null}",
@@ -174,6 +175,15 @@ static void test_presets(void **state) {
         assert_true(s.output_every_s == s.time_step_s); /* default: every step */
         const av_preset *p = av_accuracy_preset((av_accuracy)a);
         assert_true(p->cell_m == cell[a] && p->time_step_s == dt[a]);
+        /* non-linear bonds in any layer: fewer directions, each costs at every face */
+        static const int nt_nl[] = {8, 12, 16}, nm_nl[] = {6, 8, 12};
+        int q[2];
+        s.layers[0].ice.exponent = 3.0;
+        av_preset_quadrature(p, &s, q);
+        assert_true(q[0] == nt_nl[a] && q[1] == nm_nl[a]);
+        s.layers[0].ice.exponent = 1.0;
+        av_preset_quadrature(p, &s, q);
+        assert_true(q[0] == nt[a] && q[1] == nm[a]);
         av_scene_release(&s);
         av_errors_free(&e);
         free(text);
@@ -338,13 +348,13 @@ static void test_cost_model(void **state) {
     (void)state;
     av_scene s;
     /* one column (periodic, no structure) of 10 rows (1 m / 0.1), 10 faces (one below each
-     * cell), 10 steps (36000 / 3600), quadrature [8, 6] */
+     * cell), 10 steps (36000 / 3600), quadrature [16, 12] (draft, linear bonds) */
     load_valid("cases/reference/column_one_layer.json", &s);
     expect_terms(&s, (double[AV_COST_TERMS]){[AV_COST_T_FLOOR] = 1,
                                              [AV_COST_T_SETUP] = 10,
                                              [AV_COST_T_STEP] = 100,
                                              [AV_COST_T_STEP_FAIL] = 100,
-                                             [AV_COST_T_DIR_FAIL] = 10 * 10 * 48});
+                                             [AV_COST_T_DIR_FAIL] = 10 * 10 * 192});
     av_scene_release(&s);
     /* 60 x 8 cells, 4 steps; 5 row panels of longest edge 2 m at mesh 0.5 m: 4 parts per
      * edge, 15 nodes each, 75 in all; per row 60 faces below and 59 between columns */
@@ -355,14 +365,15 @@ static void test_cost_model(void **state) {
                                              [AV_COST_T_STEP_NET] = 4 * 555,
                                              [AV_COST_T_STEP_FAIL] = 4 * 555,
                                              [AV_COST_T_NODE] = 4 * 75,
-                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 119 * 48,
+                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 119 * 192,
                                              [AV_COST_T_NET_SETTLE] = 555.0 * 75 / 6,
                                              /* sag 0.2 m on a 0.5 m mesh */
                                              [AV_COST_T_NET_SAG] = 555.0 * 75 / 6 * 0.4,
                                              /* 0.8 m at 300 kg/m3 on 35 deg, eta 1e11 Pa s,
-                                              * 3600 s steps */
+                                              * 3600 s steps, the two after the first
+                                              * two */
                                              [AV_COST_T_NET_CREEP] =
-                                                 4 * 555 * 300 * 0.8 * 9.81 *
+                                                 2 * 555 * 300 * 0.8 * 9.81 *
                                                  sin(35.0 * 3.14159265358979323846 / 180.0) / 1e11 *
                                                  3600});
     /* more cells cost more */
@@ -377,7 +388,7 @@ static void test_cost_model(void **state) {
                                              [AV_COST_T_SETUP] = 320,
                                              [AV_COST_T_STEP] = 4 * 320,
                                              [AV_COST_T_STEP_FAIL] = 4 * 320,
-                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 80 * 48});
+                                             [AV_COST_T_DIR_FAIL] = 4 * 8 * 80 * 192});
     av_scene_release(&s);
 }
 
@@ -390,7 +401,7 @@ static void test_cost_quadrature(void **state) {
     (void)state;
     av_scene s;
     load_valid("cases/reference/two_span.json", &s);
-    const double more = 64 * 64 - 8 * 6; /* [64, 64] against the draft's [8, 6] */
+    const double more = 64 * 64 - 8 * 6; /* [64, 64] against [8, 6] */
     const double per_dir[3] = {AV_COST_DIR_FAIL_S, AV_COST_DIR_NL_S + AV_COST_DIR_NL_NET_S, 0};
     for (int kind = 0; kind < 3; kind++) {
         s.layers[0].ice.exponent = kind == 1 ? 3.0 : 1.0;
@@ -415,7 +426,7 @@ static void test_cost_quadrature(void **state) {
 /* The dynamic integrator's explicit steps are of its stable step, some 3e-5 s on
  * two_span's 0.1 m cells, not of time_step_s: over the scene's 4 hours its estimate is
  * far above the quasi-static run's, and it is the hand count over av_dynamic_plan()'s
- * steps (555 cells and nodes, 952 faces of failing bonds, 48 directions). */
+ * steps (555 cells and nodes, 952 faces of failing bonds, 192 directions). */
 static void test_cost_dynamic(void **state) {
     (void)state;
     av_scene s;
@@ -427,7 +438,7 @@ static void test_cost_dynamic(void **state) {
     assert_true(step > 0 && step < 1e-4);
     assert_true(steps >= s.duration_s / step);
     double expect = AV_COST_FLOOR_S + AV_COST_SETUP_S * 555 +
-                    steps * (AV_COST_EXPLICIT_S * 555 + AV_COST_EXPLICIT_DIR_FAIL_S * 952 * 48);
+                    steps * (AV_COST_EXPLICIT_S * 555 + AV_COST_EXPLICIT_DIR_FAIL_S * 952 * 192);
     assert_true(fabs(dynamic - expect) < 1e-12 * expect);
     assert_true(dynamic >= 100 * quasi_static);
     /* two seconds of it are still 100 times the quasi-static step of two seconds */

@@ -71,7 +71,7 @@ static void test_order_and_spelling(void **state) {
     assert_non_null(strstr(a, "\"duration_s\":1000,"));
     assert_non_null(strstr(a, "\"ground_friction_deg\":0}"));
     assert_non_null(strstr(a, "\"cell_m\":0.05,"));
-    assert_non_null(strstr(a, "\"quadrature\":[12,8]"));
+    assert_non_null(strstr(a, "\"quadrature\":[24,16]")); /* standard, linear bonds */
     assert_non_null(strstr(a, "\"ground_class\":\"III\""));
     assert_non_null(strstr(a, "\"breaking_load_n\":null"));
     assert_non_null(strstr(a, "\"x2_m\":2}"));

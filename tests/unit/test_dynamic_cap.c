@@ -56,7 +56,9 @@ static void test_stable_step_closed_form(void **state) {
  * takes, with spans that do not divide the duration (0.004, 0.004, 0.002 s). Non-linear,
  * failing bonds at a fine quadrature have the same elastic stiffness at rest, hence the
  * same step (to the 1e-11 by which the plan's linear bonds relax over its vanishing
- * step, tau = eta / K = 0.01 s here). */
+ * step, tau = eta / K = 0.01 s here); linear bonds the same to round-off (the plan's
+ * 4 x 4 directions and the run's 16 x 12 integrate the intact stiffness exactly, in
+ * different sums). */
 static void test_plan_is_the_run(void **state) {
     (void)state;
     for (int nonlinear = 0; nonlinear < 2; nonlinear++) {
@@ -74,7 +76,7 @@ static void test_plan_is_the_run(void **state) {
         assert_int_equal(av_solve(&s, NULL, &r), AV_OK);
         assert_int_equal(r.status, AV_STATUS_OK);
         assert_int_equal(r.numerics.steps, 3);
-        assert_true(fabs(r.numerics.time_step_s - step) <= (nonlinear ? 1e-9 : 0.0) * step);
+        assert_true(fabs(r.numerics.time_step_s - step) <= (nonlinear ? 1e-9 : 1e-14) * step);
         /* one iteration per explicit step */
         assert_true(fabs((double)r.numerics.iterations - steps) <= (nonlinear ? 3.0 : 0.0));
         av_result_release(&r);
