@@ -57,6 +57,26 @@ static void add_dense(void *ctx, int i, int j, double v) {
     if (i != j) *gsl_matrix_ptr(a, (size_t)j, (size_t)i) += v;
 }
 
+/* The largest difference between s's solution for b and GSL's dense Cholesky solution
+ * with a (factored in place), relative to the solution's size. */
+static double dense_error(av_sparse *s, gsl_matrix *a, double *b) {
+    size_t n = a->size1;
+    double *x = malloc(sizeof(double) * n);
+    assert_int_equal(av_sparse_solve(s, b, x), AV_OK);
+    gsl_vector_view bv = gsl_vector_view_array(b, n);
+    gsl_vector *xd = gsl_vector_alloc(n);
+    assert_int_equal(gsl_linalg_cholesky_decomp1(a), 0);
+    assert_int_equal(gsl_linalg_cholesky_solve(a, &bv.vector, xd), 0);
+    double worst = 0.0, scale = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        worst = fmax(worst, fabs(x[i] - gsl_vector_get(xd, i)));
+        scale = fmax(scale, fabs(gsl_vector_get(xd, i)));
+    }
+    gsl_vector_free(xd);
+    free(x);
+    return worst / scale;
+}
+
 /* Factor the ring with s (pattern first, unless keep) and solve for b; compare with GSL. */
 static void check_ring(av_sparse *s, const ring *r, int pattern) {
     int n = r->n;
@@ -68,26 +88,14 @@ static void check_ring(av_sparse *s, const ring *r, int pattern) {
     av_sparse_zero(s);
     ring_pairs(r, add_sparse, s);
     assert_int_equal(av_sparse_factor(s), AV_OK);
-    double *b = malloc(sizeof(double) * (size_t)n), *x = malloc(sizeof(double) * (size_t)n);
+    double *b = malloc(sizeof(double) * (size_t)n);
     for (int i = 0; i < n; i++)
         b[i] = sin(1.0 + i) + (i % 3);
-    assert_int_equal(av_sparse_solve(s, b, x), AV_OK);
     dense d = {gsl_matrix_calloc((size_t)n, (size_t)n)};
     ring_pairs(r, add_dense, &d);
-    gsl_vector_view bv = gsl_vector_view_array(b, (size_t)n);
-    gsl_vector *xd = gsl_vector_alloc((size_t)n);
-    assert_int_equal(gsl_linalg_cholesky_decomp1(d.a), 0);
-    assert_int_equal(gsl_linalg_cholesky_solve(d.a, &bv.vector, xd), 0);
-    double worst = 0.0, scale = 0.0;
-    for (int i = 0; i < n; i++) {
-        worst = fmax(worst, fabs(x[i] - gsl_vector_get(xd, (size_t)i)));
-        scale = fmax(scale, fabs(gsl_vector_get(xd, (size_t)i)));
-    }
-    assert_true(worst <= 1e-10 * scale);
-    gsl_vector_free(xd);
+    assert_true(dense_error(s, d.a, b) <= 1e-10);
     gsl_matrix_free(d.a);
     free(b);
-    free(x);
 }
 
 static void test_solves_as_dense_cholesky(void **state) {
@@ -171,8 +179,8 @@ typedef struct term {
     double v[4];
 } term;
 
-/* The largest difference between s's solution for b and the dense Cholesky solution of the
- * ring plus sign times the terms' c c^T, relative to the solution's size. */
+/* The relative difference between s's solution and the dense Cholesky solution of the ring
+ * plus sign times the terms' c c^T (dense_error). */
 static double updown_error(av_sparse *s, const ring *r, const term *t, int nt, double sign) {
     int n = r->n;
     dense d = {gsl_matrix_calloc((size_t)n, (size_t)n)};
@@ -182,24 +190,13 @@ static double updown_error(av_sparse *s, const ring *r, const term *t, int nt, d
             for (int q = 0; q < 4 && t[k].row[q] >= 0; q++)
                 *gsl_matrix_ptr(d.a, (size_t)t[k].row[p], (size_t)t[k].row[q]) +=
                     sign * t[k].v[p] * t[k].v[q];
-    double *b = malloc(sizeof(double) * (size_t)n), *x = malloc(sizeof(double) * (size_t)n);
+    double *b = malloc(sizeof(double) * (size_t)n);
     for (int i = 0; i < n; i++)
         b[i] = cos(0.5 * i) + 1.0;
-    assert_int_equal(av_sparse_solve(s, b, x), AV_OK);
-    gsl_vector_view bv = gsl_vector_view_array(b, (size_t)n);
-    gsl_vector *xd = gsl_vector_alloc((size_t)n);
-    assert_int_equal(gsl_linalg_cholesky_decomp1(d.a), 0);
-    assert_int_equal(gsl_linalg_cholesky_solve(d.a, &bv.vector, xd), 0);
-    double worst = 0.0, scale = 0.0;
-    for (int i = 0; i < n; i++) {
-        worst = fmax(worst, fabs(x[i] - gsl_vector_get(xd, (size_t)i)));
-        scale = fmax(scale, fabs(gsl_vector_get(xd, (size_t)i)));
-    }
-    gsl_vector_free(xd);
+    double err = dense_error(s, d.a, b);
     gsl_matrix_free(d.a);
     free(b);
-    free(x);
-    return worst / scale;
+    return err;
 }
 
 /* Terms t[from .. to) as the compressed columns av_sparse_updown takes. */
