@@ -316,7 +316,8 @@ static int predicted_updown(av_model *m, av_work *w, predicted *pr, const unsign
     int k = 0;
     pr->p[0] = 0;
     for (int q = 0; q < m->net.n_wires; q++) {
-        if ((taut_too[q] == 1) == !!pr->in_factor[q] || (taut_too[q] == 1) != update) continue;
+        int want = taut_too[q] == 1; /* its term belongs in the factor */
+        if (want == pr->in_factor[q] || want != update) continue;
         pr->p[k + 1] = pr->p[k] + wire_column(m, q, pr->i + pr->p[k], pr->x + pr->p[k]);
         k++;
         pr->in_factor[q] = (unsigned char)update;

@@ -47,6 +47,7 @@ struct av_sparse {
     int changed;            /* l was updated since it was factored */
     double flops;           /* a factorisation's work: the sum of L's column counts squared */
     unsigned char *seen;    /* per column of L, for the work of an update */
+    int *inv;               /* inverse of L's fill-reducing permutation */
     cholmod_dense *b, *x;   /* right-hand side and solution */
     cholmod_dense *y, *e;   /* cholmod_solve2's workspace */
     unsigned long long key; /* the caller's key of the pattern held, if keyed */
@@ -89,6 +90,7 @@ void av_sparse_free(av_sparse *s) {
     free(s->pair);
     free(s->slot);
     free(s->seen);
+    free(s->inv);
     free(s->cp);
     free(s->ci);
     if (s->started) cholmod_finish(&s->c);
@@ -217,8 +219,13 @@ int av_sparse_pattern_end(av_sparse *s) {
     for (int j = 0; j < n; j++)
         s->flops += (double)count[j] * count[j];
     unsigned char *seen = realloc(s->seen, (size_t)n + 1);
-    if (!seen) return AV_ENOMEM;
-    s->seen = seen;
+    if (seen) s->seen = seen;
+    int *inv = seen ? realloc(s->inv, sizeof(int) * ((size_t)n + 1)) : NULL;
+    if (!inv) return AV_ENOMEM;
+    s->inv = inv;
+    const int *perm = s->l->Perm;
+    for (int q = 0; q < n; q++)
+        inv[perm[q]] = q;
     return place_pairs(s);
 }
 
@@ -289,21 +296,14 @@ static double update_work(av_sparse *s, const cholmod_sparse *c) {
 
 int av_sparse_updown(av_sparse *s, int update, int k, const int *p, const int *i, const double *x) {
     if (!s->held) return AV_ENOCONV;
+    if (k == 0) return AV_OK;
     /* the factor is no longer that of the matrix's values: the next factor() factors */
     free(s->factored);
     s->factored = NULL;
-    if (k == 0) return AV_OK;
-    int n = s->n, *perm = s->l->Perm;
-    int *inv = malloc(sizeof(int) * (size_t)n);
-    cholmod_sparse *c = inv ? cholmod_allocate_sparse((size_t)n, (size_t)k, (size_t)p[k], 1, 1, 0,
-                                                      CHOLMOD_REAL, &s->c)
-                            : NULL;
-    if (!c) {
-        free(inv);
-        return AV_ENOMEM;
-    }
-    for (int q = 0; q < n; q++)
-        inv[perm[q]] = q;
+    int n = s->n, *inv = s->inv;
+    cholmod_sparse *c =
+        cholmod_allocate_sparse((size_t)n, (size_t)k, (size_t)p[k], 1, 1, 0, CHOLMOD_REAL, &s->c);
+    if (!c) return AV_ENOMEM;
     /* C's rows in the factor's order (L L^T factors P A P^T), each column sorted, repeats
      * summed */
     int *cp = c->p, *ci = c->i, out = 0;
@@ -326,7 +326,6 @@ int av_sparse_updown(av_sparse *s, int update, int k, const int *p, const int *i
         }
     }
     cp[k] = out;
-    free(inv);
     if (update_work(s, c) > AV_SPARSE_UPDATE_MAX * s->flops) {
         /* many columns whose paths up L's elimination tree span a long row: factoring
          * again is cheaper */
