@@ -282,8 +282,11 @@ int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, c
 
 /* newton.c: Newton iterations with the sparse tangent on the step's equilibrium, from
  * w->x. AV_OK when the largest out-of-balance force is below tol * force_scale; AV_ENOCONV
- * when it cannot get there (w->x is then the best state found). */
-int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual);
+ * when it cannot get there (w->x is then the best state found); AV_EUNSTABLE when a step
+ * takes an unknown beyond bound_m and leaves the out-of-balance force as it was (nothing
+ * holds the snow: its potential falls without end). */
+int av_newton_solve(av_model *m, av_work *w, double tol, double bound_m, long *iterations,
+                    double *max_residual);
 
 /* dynamic.c: explicit central differences with physical (optionally scaled) masses. */
 typedef struct av_dynamic {

@@ -13,7 +13,10 @@
  * Levenberg-Marquardt way with the stiffness bound of dynamic relaxation: K + lambda D,
  * lambda raised when a step does not lower the out-of-balance force and lowered when it
  * does. A step that cannot be made to converge ends with AV_ENOCONV, and the caller falls
- * back to dynamic relaxation (relax.h) from the best state found.
+ * back to dynamic relaxation (relax.h) from the best state found. Where nothing holds the
+ * snow its potential falls without end and every step is accepted while the residual
+ * stays: such a step beyond the caller's bound (the one relaxation applies) ends the solve
+ * with AV_EUNSTABLE, not at the iteration cap.
  *
  * Where the tangent's full step is not acceptable, and a slack wire goes taut early in it,
  * the wires it would stretch past their rest length are predicted taut (predict_taut below:
@@ -37,6 +40,11 @@
 #define AV_NEWTON_LAMBDA0 1e-8
 #define AV_NEWTON_LAMBDA_MAX 1e3
 #define AV_NEWTON_BACKTRACK 12
+/* A step beyond the bound that leaves the out-of-balance force as it was (to this share)
+ * is snow sliding on under its unbalanced weight. Beyond the bound alone is not: a cell
+ * whose bonds have all broken, resting on its base by friction, has no stiffness along
+ * the slope, and a step may carry it far before the residual falls to an equilibrium. */
+#define AV_NEWTON_RUNAWAY 0.999
 
 /* Calls f(ctx, i, j, value) for every coupling of the tangent (both triangles' upper half
  * given once, i != j meaning the pair (i, j) and (j, i)). */
@@ -614,7 +622,8 @@ static double next_lambda(double lambda, double alpha) {
     return fmin(fmax(lambda, AV_NEWTON_LAMBDA_CUT) / (alpha * alpha), AV_NEWTON_LAMBDA_CUT_MAX);
 }
 
-int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, double *max_residual) {
+int av_newton_solve(av_model *m, av_work *w, double tol, double bound_m, long *iterations,
+                    double *max_residual) {
     int n = m->n_dof, rc = AV_OK;
     int paper = m->scene->stencil == AV_STENCIL_PAPER;
     krylov kr = {0};
@@ -738,6 +747,10 @@ int av_newton_solve(av_model *m, av_work *w, double tol, long *iterations, doubl
         if (accepted == 0.0 && src == AV_OK && slope > 0.0)
             accepted = backtrack(m, w, x0, step, slope, AV_STEP_DESCENDS, rnorm, &rnew, &p_now);
         if (accepted > 0.0) {
+            if (rnew >= AV_NEWTON_RUNAWAY * rnorm && norm_max(w->x, n) > bound_m) {
+                rc = AV_EUNSTABLE;
+                break;
+            }
             rnorm = rnew;
             lambda = paper ? fmax(lambda * 0.1, AV_NEWTON_LAMBDA0) : next_lambda(lambda, accepted);
             continue;

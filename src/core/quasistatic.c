@@ -107,7 +107,8 @@ static int equilibrium(av_model *m, av_work *w, av_step_stats *st, char *msg, si
         av_relax_opts o = {tol, m->force_scale, cap, 20};
         av_relax_stats rs = {0};
         double newton_residual = 0.0;
-        int rc = m->n_dof > 0 ? av_newton_solve(m, w, tol, &st->newton, &newton_residual) : AV_OK;
+        int rc = m->n_dof > 0 ? av_newton_solve(m, w, tol, q.bound_m, &st->newton, &newton_residual)
+                              : AV_OK;
         /* Newton's last residual is that of w->x (and the model's trial is its state) */
         int fresh = m->n_dof > 0 && rc == AV_OK;
         if (rc == AV_ENOCONV) rc = av_relax(&p, &o, w->x, &rs);

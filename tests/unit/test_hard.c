@@ -17,7 +17,9 @@
  *                    fixed nodes along k1 (from the tensions and the deformed shape), so a
  *                    case that says its net is loaded by the snow is;
  *   refine_pending   the refinement check cannot be afforded or does not hold yet (the
- *                    text says why): every other check runs, the test is reported skipped.
+ *                    text says why): every other check runs, the test is reported skipped;
+ *   max_iterations   the run's equilibrium iterations stay below this (a scene nothing
+ *                    holds ends on its runaway, not at the Newton cap of 1000).
  * Every case: finite numbers everywhere, a documented status with a message unless ok,
  * and for ok cases no iteration cap, global balance within 1e-6.
  * AVANET_HARD_REFINE=0 leaves the refinement check out: the sanitizer run sets it, since
@@ -289,6 +291,8 @@ static int run_case(const char *name, const cJSON *exp) {
             fprintf(stderr, "  %s = %.9g outside [%.9g, %.9g]\n", f->string, v, lo, hi);
         assert_true(v >= lo && v <= hi);
     }
+    const cJSON *its = cJSON_GetObjectItemCaseSensitive(exp, "max_iterations");
+    if (cJSON_IsNumber(its)) assert_true((double)r.numerics.iterations < its->valuedouble);
     const cJSON *cols = cJSON_GetObjectItemCaseSensitive(exp, "blocked_columns");
     if (cJSON_IsArray(cols)) check_blocked_columns(&s, &r, cols);
     const cJSON *share = cJSON_GetObjectItemCaseSensitive(exp, "net_share");
