@@ -96,7 +96,10 @@ double av_law_ch(const av_law *law, const av_point *p) {
 }
 
 /* Maxwell factors of a step: decay e^{-x} and gain (1 - e^{-x})/x, x = dt/tau; both 1
- * for elastic bonds or a zero-length step (an instantaneous strain jump). */
+ * for elastic bonds or a zero-length step (an instantaneous strain jump). Past x = 746
+ * e^{-x} is 0 and past x = 40 1 - e^{-x} is 1 in double precision: written out, since
+ * libm's exp takes its slow, errno-setting path on every underflow, and steps of many
+ * relaxation times (warm bonds) call this once per face and residual. */
 static void maxwell_factors(const av_law *law, double dt_s, double *decay, double *gain) {
     double x = dt_s / law->tau_s;
     if (!(x > 0)) {
@@ -104,8 +107,8 @@ static void maxwell_factors(const av_law *law, double dt_s, double *decay, doubl
         *gain = 1.0;
         return;
     }
-    *decay = exp(-x);
-    *gain = x < 1e-8 ? 1.0 - 0.5 * x : -expm1(-x) / x;
+    *decay = x > 746.0 ? 0.0 : exp(-x);
+    *gain = x < 1e-8 ? 1.0 - 0.5 * x : x > 40.0 ? 1.0 / x : -expm1(-x) / x;
 }
 
 void av_linear_history(const av_law *law, const av_point *p, double d12, double d13, double dt_s,
