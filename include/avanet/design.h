@@ -182,10 +182,12 @@ char *av_design_canonical(const cJSON *root, av_errors *e);
  * budget of the daemon and the ETA of a job before the solver has its own. It is a sum of
  * terms (av_design_cost_terms), each a count the design fixes times a cost per unit
  * (av_cost_coef_s), fitted by `bench/cost.py` (make bench-cost) on the reference scenes,
- * the hard cases, the example at each preset and periodic rows of 2 to 32 spans; the fit's
- * ratios of estimate to measured time are in bench/solver.md. With N = snow cells + net
- * nodes, D_fail and D_nl = faces x n_theta x n_mu over the layers whose bonds can fail
- * (linear) or are non-linear:
+ * the hard cases, the example at each preset, variants of two scenes (quadrature,
+ * non-linear bonds, dynamic) and periodic rows of 2 to 32 spans, so that the largest
+ * factor between estimate and measured time is smallest; the ratios are in
+ * bench/solver.md. With N = snow cells + net nodes, D_fail and D_nl = faces x n_theta x
+ * n_mu over the layers whose bonds can fail (linear, or elastic of any exponent: summed
+ * per direction) or are non-linear (viscous: a flow rule solved per direction):
  *
  *   FLOOR + SETUP N
  *   quasi-static, once: NET_SETTLE N x nodes / width (with a net: the first steps' Newton
@@ -235,23 +237,23 @@ enum {
     AV_COST_T_EXPLICIT_DIR_NL,
     AV_COST_TERMS
 };
-#define AV_COST_FLOOR_S 0.018
-#define AV_COST_SETUP_S 7.5e-06
-#define AV_COST_STEP_S 1.4e-07
-#define AV_COST_STEP_NET_S 3.5e-07
-#define AV_COST_STEP_FAIL_S 0
-#define AV_COST_NODE_S 3.3e-06
+#define AV_COST_FLOOR_S 0.0247
+#define AV_COST_SETUP_S 7.36e-06
+#define AV_COST_STEP_S 0
+#define AV_COST_STEP_NET_S 1.74e-07
+#define AV_COST_STEP_FAIL_S 6.15e-07
+#define AV_COST_NODE_S 6.06e-06
 #define AV_COST_DIR_FAIL_S 0
-#define AV_COST_DIR_NL_S 1.3e-09
-#define AV_COST_DIR_NL_NET_S 2.8e-06
-#define AV_COST_NET_SETTLE_S 6.2e-07
-#define AV_COST_DIR_NL_STIFF_S 7.6e-08
-#define AV_COST_STEP_PAPER_S 9.1e-05
-#define AV_COST_NET_CREEP_S 0.0059
-#define AV_COST_NET_SAG_S 7.8e-07
-#define AV_COST_EXPLICIT_S 6.8e-08
-#define AV_COST_EXPLICIT_DIR_FAIL_S 0
-#define AV_COST_EXPLICIT_DIR_NL_S 1.2e-08
+#define AV_COST_DIR_NL_S 2.52e-07
+#define AV_COST_DIR_NL_NET_S 1.77e-06
+#define AV_COST_NET_SETTLE_S 7.25e-07
+#define AV_COST_DIR_NL_STIFF_S 3.98e-08
+#define AV_COST_STEP_PAPER_S 4.99e-05
+#define AV_COST_NET_CREEP_S 0.00272
+#define AV_COST_NET_SAG_S 6.49e-07
+#define AV_COST_EXPLICIT_S 9.9e-08
+#define AV_COST_EXPLICIT_DIR_FAIL_S 3.76e-10
+#define AV_COST_EXPLICIT_DIR_NL_S 5.27e-08
 /** Seconds per unit of each term, indexed by AV_COST_T_*. */
 extern const double av_cost_coef_s[AV_COST_TERMS];
 /** The scene's count of each term (units as above) into t. */

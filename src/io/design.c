@@ -682,12 +682,15 @@ cleanup:
     return AV_OK;
 }
 
-/* Bonds that keep a state per direction: non-linear ones (a stress each) and any that can
- * fail (checked one by one against sigma_f once near it; whether they get there is not
- * known before solving, so any finite failure stress counts). 0: linear, never failing. */
+/* Bonds that keep a state per direction: non-linear ones (a stress each, its flow rule
+ * solved per direction) and any that can fail (checked one by one against sigma_f once
+ * near it; whether they get there is not known before solving, so any finite failure
+ * stress counts). Elastic bonds (no viscosity) of any exponent never flow: their
+ * directions are summed without a solve, as failing ones are. 0: linear, never failing. */
 enum { BONDS_PLAIN = 0, BONDS_FAILING, BONDS_NONLINEAR };
 static int bond_kind(const av_layer *l) {
-    if (l->ice.exponent != 1.0) return BONDS_NONLINEAR;
+    if (l->ice.exponent != 1.0)
+        return isinf(l->ice.viscosity_pa_s) ? BONDS_FAILING : BONDS_NONLINEAR;
     return isinf(l->ice.failure_stress_pa) ? BONDS_PLAIN : BONDS_FAILING;
 }
 
