@@ -393,10 +393,10 @@ static void test_cost_model(void **state) {
 }
 
 /* Bonds with a state per direction cost in proportion to the directions: failing linear
- * ones and non-linear ones, each by its hand count (two_span at draft: 952 faces, 4
- * steps, with a net; non-linear bonds also by |n - 1| = 2 times the decades of the
- * Maxwell time eta / E a 3600 s step spans); linear bonds that never fail cost the same
- * at any quadrature. */
+ * ones and non-linear ones (elastic ones of any exponent as failing), each by its hand count
+ * (two_span at draft: 952 faces, 4 steps, with a net; non-linear bonds also by |n - 1| = 2 times
+ * the decades of the Maxwell time eta / E a 3600 s step spans); linear bonds that never fail cost
+ * the same at any quadrature. */
 static void test_cost_quadrature(void **state) {
     (void)state;
     av_scene s;
@@ -420,6 +420,18 @@ static void test_cost_quadrature(void **state) {
         else
             assert_true(fabs(fine - coarse - expect) <= 1e-9 * expect + 1e-15 * coarse);
     }
+    /* elastic bonds (no viscosity) of exponent 3 solve no flow rule: their directions are
+     * summed as failing bonds' are, not counted as non-linear */
+    for (int i = 0; i < s.n_layers; i++) {
+        s.layers[i].ice.exponent = 3.0;
+        s.layers[i].ice.viscosity_pa_s = INFINITY;
+        s.layers[i].ice.failure_stress_pa = INFINITY;
+    }
+    double t[AV_COST_TERMS];
+    av_design_cost_terms(&s, t);
+    assert_true(t[AV_COST_T_DIR_NL] == 0.0 && t[AV_COST_T_DIR_NL_STIFF] == 0.0);
+    assert_true(t[AV_COST_T_DIR_FAIL] == 4.0 * 952 * 64 * 64);
+    assert_true(t[AV_COST_T_STEP_FAIL] == 0.0);
     av_scene_release(&s);
 }
 
