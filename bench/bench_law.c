@@ -38,7 +38,7 @@ static double rate(const av_law *law, av_point *p, int creep, int with_break, do
             increment(creep, n, &d12, &d13);
             av_point_trial(law, p, d12, d13, dt, sigma, tan);
             if (with_break) av_point_break(law, p, d12, d13, dt);
-            av_point_commit(law, p, d12, d13, dt);
+            av_point_commit(law, p, d12, d13, dt, 0);
             sum += sigma[1] + tan[1][1] * 1e-12;
         }
         t = now_s();
@@ -60,8 +60,8 @@ static void run(const char *name, double eta, double alpha, double sf, int pre_b
     if (pre_break) {
         /* one large shear step breaks the most stressed bonds, then unload */
         av_point_break(&law, &p, 2e-4, 3e-4, 1.0);
-        av_point_commit(&law, &p, 2e-4, 3e-4, 1.0);
-        av_point_commit(&law, &p, -2e-4, -3e-4, 1.0);
+        av_point_commit(&law, &p, 2e-4, 3e-4, 1.0, 0);
+        av_point_commit(&law, &p, -2e-4, -3e-4, 1.0, 0);
     }
     /* best of three: the machine is shared, and the best run is the least disturbed */
     double check, dt = 1.0, r = 0, rb = 0;

@@ -98,6 +98,10 @@ typedef struct av_point {
     /* Linear bonds (exponent 1): Maxwell-filtered history of beta0-scaled strain, so the
      * local stress of every intact direction is K n.H.n (no per-direction state). */
     double hist12, hist13;
+    /* Linear bonds: the localised strain rate beta0 phi dE / dt of the last creep step
+     * committed and that step's length; has_rate 0 until one is (see av_point_commit). */
+    double rate12, rate13, rate_dt_s;
+    int has_rate;
     double a1212, a1213, a1313; /**< A_ijkl (24) of the current bonds */
     unsigned char *lambda;      /**< intact flag per direction; NULL while all are intact */
     double *sig;                /**< local stress per direction (exponent != 1 only), Pa */
@@ -111,10 +115,12 @@ int av_point_copy(const av_law *law, av_point *dst, const av_point *src);
 
 /**
  * Trial stress at the end of a step of dt_s seconds, from the accepted state p, under
- * a macro strain increment (d12, d13) spread evenly over the step, with p's bonds as
- * they are (no new failure). Writes the stress (Pa) and, when tangent is not NULL, the
- * tangent d sigma_1i / d eps_1j (Pa per unit strain, 2x2, rows 12 and 13). Pure.
- * dt_s >= 0; dt_s = 0 is an instantaneous (elastic) strain jump.
+ * a macro strain increment (d12, d13) over the step, with p's bonds as they are (no new
+ * failure). The increment is spread evenly over the step, or, for linear bonds whose
+ * point has the rate of a previous creep step, at a rate linear in time through that
+ * step's mean rate and this one's (second order in dt). Writes the stress (Pa) and, when tangent is
+ * not NULL, the tangent d sigma_1i / d eps_1j (Pa per unit strain, 2x2, rows 12 and 13). Pure. dt_s
+ * >= 0; dt_s = 0 is an instantaneous (elastic) strain jump.
  */
 void av_point_trial(const av_law *law, const av_point *p, double d12, double d13, double dt_s,
                     double sigma_pa[2], double tangent[2][2]);
@@ -129,8 +135,11 @@ void av_point_trial(const av_law *law, const av_point *p, double d12, double d13
  */
 int av_point_break(const av_law *law, av_point *p, double d12, double d13, double dt_s);
 
-/** Accept the step: advance p's history and stress by the step. */
-void av_point_commit(const av_law *law, av_point *p, double d12, double d13, double dt_s);
+/** Accept the step: advance p's history and stress by the step. creep_rate: the step's
+ * increment is creep at a rate the next step may extrapolate (not a loading step's,
+ * which holds the instantaneous elastic response; not an explicit dynamic step). */
+void av_point_commit(const av_law *law, av_point *p, double d12, double d13, double dt_s,
+                     int creep_rate);
 
 /**
  * Mandel matrix M (27) of a set of bonds (lambda NULL = all intact), row-major 6x6 in

@@ -8,6 +8,15 @@
  * Linear bonds obey the Maxwell law (3) with alpha = 1. Over a step with an evenly
  * spread strain increment the exact solution is
  *   sig(t+dt) = e^{-dt/tau} sig(t) + K tau (1 - e^{-dt/tau}) deps/dt,  tau = eta/K.
+ * That is first order in dt where the rate changes (a net loading up slows the creep).
+ * Once a creep step's mean rate r0 is known (from the third step: the first holds the
+ * elastic response), the rate is taken linear in time through r0 at that step's
+ * midpoint and deps/dt at this one's, and the exact integral adds
+ *   K c (deps - dt r0),  c = 2 G(x) / (1 + dt0/dt),
+ *   G(x) = (1/dt^2) int_0^dt e^{-v/tau} (dt/2 - v) dv = (1-e^{-x})/(2x) - (1-e^{-x}(1+x))/x^2
+ * with x = dt/tau: second order in dt; in the viscous limit (x >> 1) it is BDF2,
+ * sig = eta (3/2 deps - 1/2 deps0) / dt, and in steady creep (deps = dt r0) it adds
+ * nothing.
  * Since phi is one scalar for all directions and the local law is linear, every intact
  * direction's stress is K n.H.n, with H the same Maxwell filter applied to the tensor
  * beta0 phi dE. So the point keeps only H (hist12, hist13) and the three components of
@@ -111,14 +120,25 @@ static void maxwell_factors(const av_law *law, double dt_s, double *decay, doubl
     *gain = x < 1e-8 ? 1.0 - 0.5 * x : x > 40.0 ? 1.0 / x : -expm1(-x) / x;
 }
 
+/* G(x) of the header, 0 for x <= 0 (elastic bonds, a strain jump); its series below
+ * x = 1e-4, where the closed form cancels (x/12 against 1/2). */
+static double ramp_factor(double x) {
+    if (!(x > 0)) return 0.0;
+    if (x < 1e-4) return x / 12.0 - x * x / 24.0;
+    double one_minus = -expm1(-x), tail = x > 746.0 ? 0.0 : x * exp(-x);
+    return one_minus / (2.0 * x) - (one_minus - tail) / (x * x);
+}
+
 void av_linear_history(const av_law *law, const av_point *p, double d12, double d13, double dt_s,
                        double h[2], double *gain_out) {
-    double decay, gain;
+    double decay, gain, c = 0.0;
     maxwell_factors(law, dt_s, &decay, &gain);
-    double scale = gain * law->beta0 * p->phi;
-    h[0] = decay * p->hist12 + scale * d12;
-    h[1] = decay * p->hist13 + scale * d13;
-    if (gain_out) *gain_out = gain;
+    if (p->has_rate && dt_s > 0.0)
+        c = 2.0 * ramp_factor(dt_s / law->tau_s) / (1.0 + p->rate_dt_s / dt_s);
+    double loc = law->beta0 * p->phi;
+    h[0] = decay * p->hist12 + (gain + c) * loc * d12 - c * dt_s * p->rate12;
+    h[1] = decay * p->hist13 + (gain + c) * loc * d13 - c * dt_s * p->rate13;
+    if (gain_out) *gain_out = gain + c;
 }
 
 void av_point_trial(const av_law *law, const av_point *p, double d12, double d13, double dt_s,
@@ -140,7 +160,8 @@ void av_point_trial(const av_law *law, const av_point *p, double d12, double d13
     }
 }
 
-void av_point_commit(const av_law *law, av_point *p, double d12, double d13, double dt_s) {
+void av_point_commit(const av_law *law, av_point *p, double d12, double d13, double dt_s,
+                     int creep_rate) {
     double sigma[2];
     if (av_law_linear(law)) {
         double h[2];
@@ -148,6 +169,13 @@ void av_point_commit(const av_law *law, av_point *p, double d12, double d13, dou
         av_linear_history(law, p, d12, d13, dt_s, h, NULL);
         p->hist12 = h[0];
         p->hist13 = h[1];
+        p->has_rate = creep_rate && dt_s > 0.0;
+        if (p->has_rate) {
+            double loc = law->beta0 * p->phi;
+            p->rate12 = loc * d12 / dt_s;
+            p->rate13 = loc * d13 / dt_s;
+            p->rate_dt_s = dt_s;
+        }
     } else {
         /* the new stresses overwrite the old ones direction by direction */
         av_viscous_step(law, p, d12, d13, dt_s, sigma, NULL, p->sig);

@@ -148,6 +148,7 @@ typedef struct av_model {
     /* per-step settings */
     double dt;
     long steps_done;    /* accepted steps */
+    int creep_rate;     /* the step being solved is creep a later one may extrapolate */
     double force_scale; /* the largest cell weight, N */
     av_progress progress;
 } av_model;

@@ -152,6 +152,8 @@ int av_quasistatic_step(av_model *m, av_work *w, double dt, av_step_stats *st, c
     double ratio = m->steps_done >= 2 && m->dt > 0.0 ? dt / m->dt : 0.0;
     memset(st, 0, sizeof *st);
     m->dt = dt;
+    /* the same reason: the second step's rate is the first the law may extrapolate */
+    m->creep_rate = m->steps_done >= 1;
     av_contact_refresh(m);
     av_dof_number(m);
     warm_start(m, w, ratio);

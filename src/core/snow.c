@@ -161,7 +161,7 @@ int av_snow_break(av_model *m) {
 void av_snow_commit(av_model *m) {
     for (int i = 0; i < m->n_faces; i++) {
         av_face *fc = &m->faces[i];
-        av_point_commit(&m->laws[fc->law], &fc->pt, fc->d12, fc->d13, m->dt);
+        av_point_commit(&m->laws[fc->law], &fc->pt, fc->d12, fc->d13, m->dt, m->creep_rate);
     }
 }
 

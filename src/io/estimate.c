@@ -13,9 +13,10 @@
  * from 0.2 to 0.1, 0.05, 0.025 and 0.0125 m cells: from 0.05 m the observed order is
  * between 0 and 1.2, while 0.2 / 0.1 / 0.05 m would give 2.7 and an estimate 5x too small.
  * Order 1 is what the discretisation has at least: a cell is held when its centre is inside
- * a section (first order in the cell size), and the net's contacts are renewed once a step
- * (first order in the step). Where a figure converges at order 2 the estimate is 3x too
- * large; where it converges more slowly than order 1 it is too small (docs/accuracy.md).
+ * a section (first order in the cell size), and non-linear bonds' backward Euler is first
+ * order in the step (linear bonds' update is of order 2). Where a figure converges at order
+ * 2 the estimate is 3x too large; where it converges more slowly than order 1 it is too
+ * small (docs/accuracy.md).
  *
  * The companion's cells stay no wider than the smallest section that catches snow (the
  * net's contact sections, the poles' widths): a coarser grid catches snow by another rule

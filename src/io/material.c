@@ -169,7 +169,7 @@ static int drive(const av_law *law, const path *pa, double *t, double *s12, doub
             rc = -nb;
             goto cleanup;
         }
-        av_point_commit(law, &p, d12, d13, dt);
+        av_point_commit(law, &p, d12, d13, dt, 0);
         prev[0] = eps[0];
         prev[1] = eps[1];
         s12[k] = p.sigma12_pa;

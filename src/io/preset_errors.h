@@ -17,9 +17,9 @@
 
 /* One line per preset, as design.c's k_presets reads them. */
 /* clang-format off */
-#define AV_PRESET_ERRORS_DRAFT 0.21, {0.02, 0.084, 0.083, 0.027, 0.051}
-#define AV_PRESET_ERRORS_STANDARD 0.16, {0.017, 0.051, 0.052, 0.0085, 0.015}
-#define AV_PRESET_ERRORS_FINE 0.11, {0.0046, 0.0076, 0.0087, 0.0047, 0.0024}
+#define AV_PRESET_ERRORS_DRAFT 0.21, {0.015, 0.06, 0.06, 0.025, 0.045}
+#define AV_PRESET_ERRORS_STANDARD 0.16, {0.014, 0.042, 0.043, 0.008, 0.011}
+#define AV_PRESET_ERRORS_FINE 0.11, {0.0042, 0.0041, 0.0087, 0.0044, 0.0024}
 /* clang-format on */
 
 #endif

@@ -104,9 +104,10 @@ def test_tolerance_errors_shrink_and_stay_below_the_tolerance(study):
 
 def test_orders_of_cell_size_and_time_step(study):
     _, sweeps, refs, _ = study
-    # time step: backward Euler of the slow mode, order 1
+    # time step: the slow mode's creep rate extrapolated from the last step (BDF2 in the
+    # viscous limit, src/core/law.c), order 2
     v, method, p = refs["time_step_s"]["max_pole_force_n"]
-    assert method == "Richardson" and abs(p - 1.0) < 0.15, (method, p)
+    assert method == "Richardson" and abs(p - 2.0) < 0.2, (method, p)
     # cell size: faces to the pole take the distance to its side and layer interfaces the
     # two half cells in series (DESIGN.md section 3), so the pole force converges at order 2
     v, method, p = refs["cell_m"]["max_pole_force_n"]
@@ -117,15 +118,16 @@ def test_orders_of_cell_size_and_time_step(study):
     assert p_u is not None and 0.7 < p_u < 1.6, p_u
 
 
-def test_observed_order_of_the_time_step_matches_backward_euler(study):
+def test_observed_order_of_the_time_step_matches_bdf2(study):
     _, sweeps, _, _ = study
     recs = sweeps["time_step_s"]
     h = [r["value"] for r in recs]
     for fig in ("max_pole_force_n", "max_snow_displacement_m"):
         f = [r["figures"][fig] for r in recs]
         p = A.observed_order(f[-3:], h[-3:])
-        assert p is not None and abs(p - 1.0) < 0.15, (fig, p)
-        assert abs(p - 2.0) > 0.5  # not the order of the dt << tau regime
+        print(fig, [round(x, 9) for x in f], p)
+        # order 2, and not the evenly spread increment's order 1 in the viscous limit
+        assert p is not None and abs(p - 2.0) < 0.2, (fig, p)
 
 
 def test_quadrature_is_exact_while_no_bond_fails(study):

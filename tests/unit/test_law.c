@@ -10,6 +10,7 @@
 #include <cmocka.h>
 #include <gsl/gsl_integration.h>
 #include <math.h>
+#include <stdio.h>
 
 #include "law_fixture.h"
 
@@ -144,7 +145,7 @@ static void test_elastic_limit(void **state) {
     assert_true(near(tan[0][0], 2 * mu, 1e-12, mu) && near(tan[1][1], 2 * mu, 1e-12, mu));
     assert_true(near(tan[0][1], 0, 1e-12, mu) && tan[0][1] == tan[1][0]);
     for (int s = 0; s < 10; s++)
-        av_point_commit(&law, &p, 1e-4, 0, 3600.0);
+        av_point_commit(&law, &p, 1e-4, 0, 3600.0, 0);
     assert_true(near(p.sigma12_pa, 2 * mu * 1e-3, 1e-12, 2 * mu * 1e-3));
     assert_true(near(p.sigma13_pa, 0, 1e-12, 2 * mu * 1e-3));
     assert_true(p.lambda == NULL && p.sig == NULL); /* linear and intact: no per-direction state */
@@ -171,7 +172,7 @@ static void test_intact_linear_point_has_no_directions(void **state) {
         for (int s = 0; s < 20; s++) {
             double d12 = s < 10 ? scale * e12 / 10 : 0, d13 = s < 10 ? scale * e13 / 10 : 0;
             assert_int_equal(av_point_break(&law, &p, d12, d13, 600.0), 0);
-            av_point_commit(&law, &p, d12, d13, 600.0);
+            av_point_commit(&law, &p, d12, d13, 600.0, 0);
             assert_true(p.lambda == NULL && p.sig == NULL && p.phi == 1.0);
         }
         assert_true(fabs(p.sigma13_pa) > 0);
@@ -209,41 +210,117 @@ static void test_elastic_anisotropic_matches_a(void **state) {
     av_quad_free(q);
 }
 
+/* A linear Maxwell law (isotropic, bonds that never fail) and an unstressed point of it;
+ * returns the quadrature, for the caller to free. */
+static av_quad *maxwell_point(av_law *law, av_point *p, double k, double eta) {
+    av_layer layer = fixture_layer(k, eta, 1.0, INFINITY, 0.0);
+    av_quad *q = av_quad_new(8, 8, 0.0);
+    assert_int_equal(av_law_init(law, &layer, q), AV_OK);
+    assert_int_equal(av_point_init(law, p), AV_OK);
+    return q;
+}
+
 static void test_viscous_limit_and_relaxation(void **state) {
     (void)state;
     const double k = 1e9, eta = 1e11, tau = eta / k, rate = 1e-8;
-    av_layer layer = fixture_layer(k, eta, 1.0, INFINITY, 0.0);
-    av_quad *q = av_quad_new(8, 8, 0.0);
     av_law law;
     av_point p;
-    assert_int_equal(av_law_init(&law, &layer, q), AV_OK);
+    av_quad *q = maxwell_point(&law, &p, k, eta);
     assert_true(near(law.tau_s, tau, 1e-15, tau));
-    assert_int_equal(av_point_init(&law, &p), AV_OK);
     double ch = av_law_ch(&law, &p), mu_v = ch * eta / 15, steady = 2 * mu_v * rate;
-    /* constant rate: sigma13 = 2 mu_v rate (1 - e^{-t/tau}) at every step, any step size */
+    /* constant rate: sigma13 = 2 mu_v rate (1 - e^{-t/tau}) at every step, any step size,
+     * with the rate constant over each step or extrapolated from the last (steady creep) */
     double t = 0, dts[3] = {0.01 * tau, 0.7 * tau, 5 * tau};
-    for (int s = 0; s < 300; s++) {
-        double dt = dts[s % 3];
-        av_point_commit(&law, &p, 0, rate * dt, dt);
-        t += dt;
-        assert_true(near(p.sigma13_pa, steady * -expm1(-t / tau), 1e-9, steady));
+    for (int creep_rate = 0; creep_rate <= 1; creep_rate++) {
+        av_point_release(&p);
+        assert_int_equal(av_point_init(&law, &p), AV_OK);
+        t = 0;
+        for (int s = 0; s < 300; s++) {
+            double dt = dts[s % 3];
+            av_point_commit(&law, &p, 0, rate * dt, dt, creep_rate);
+            t += dt;
+            assert_true(near(p.sigma13_pa, steady * -expm1(-t / tau), 1e-9, steady));
+        }
+        assert_true(t > 30 * tau);
+        assert_true(near(p.sigma13_pa, steady, 1e-9, steady));
     }
-    assert_true(t > 30 * tau);
-    assert_true(near(p.sigma13_pa, steady, 1e-9, steady));
     av_point_release(&p);
     /* relaxation after a strain step: sigma(t) = sigma(0) exp(-t/tau) */
     assert_int_equal(av_point_init(&law, &p), AV_OK);
-    av_point_commit(&law, &p, 0, 1e-4, 0.0);
+    av_point_commit(&law, &p, 0, 1e-4, 0.0, 0);
     double s0 = p.sigma13_pa;
     assert_true(near(s0, 2 * ch * k / 15 * 1e-4, 1e-12, s0));
     t = 0;
     for (int s = 0; s < 50; s++) {
         double dt = tau / 7;
-        av_point_commit(&law, &p, 0, 0, dt);
+        av_point_commit(&law, &p, 0, 0, dt, 0);
         t += dt;
         assert_true(near(p.sigma13_pa, s0 * exp(-t / tau), 1e-9, s0));
     }
     av_point_release(&p);
+    av_quad_free(q);
+}
+
+/* sigma13 after steps of dt along eps13 = a t^(n+1) / (n+1) (the rate a t^n), from
+ * rest; creep_rate: every step's rate may be extrapolated by the next */
+static double ramp_stress(const av_law *law, double dt, int steps, double a, int n,
+                          int creep_rate) {
+    av_point p;
+    assert_int_equal(av_point_init(law, &p), AV_OK);
+    for (int s = 0; s < steps; s++) {
+        double t0 = s * dt, t1 = t0 + dt;
+        double d = a * (pow(t1, n + 1) - pow(t0, n + 1)) / (n + 1);
+        av_point_commit(law, &p, 0, d, dt, creep_rate);
+    }
+    double sigma = p.sigma13_pa;
+    av_point_release(&p);
+    return sigma;
+}
+
+/* A linear Maxwell point under a rate growing as t^2, eps13 = a t^3 / 3: the exact
+ * stress is 2 mu_v a [t^2 - 2 tau t + 2 tau^2 (1 - e^{-t/tau})]. In the viscous limit
+ * (dt >> tau, snow under steps of hours) the evenly spread increment converges at order
+ * 1 in dt, the rate extrapolated from the last step at order 2 (BDF2); with the Maxwell
+ * time resolved both are of order 2 at least (the mean rate is a midpoint rule). Under a rate
+ * growing linearly (2 mu_v a [t - tau (1 - e^{-t/tau})]) the extrapolated rate is exact
+ * once the first step is forgotten (steady creep: test_viscous_limit_and_relaxation). */
+static void test_linear_rate_second_order(void **state) {
+    (void)state;
+    const double k = 1e9, eta = 1e11, tau = eta / k, a = 1e-10;
+    av_law law;
+    av_point p;
+    av_quad *q = maxwell_point(&law, &p, k, eta);
+    double mu_v = av_law_ch(&law, &p) * eta / 15;
+    av_point_release(&p);
+    /* steps of 40 and 20 tau over 4000 tau (the viscous limit), of 0.2 and 0.1 tau over
+     * 40 tau (the Maxwell time resolved): an order shows where dt / tau stays in one
+     * regime */
+    const double dts[2] = {40 * tau, 0.2 * tau}, ends[2] = {4000 * tau, 40 * tau};
+    for (int d = 0; d < 2; d++) {
+        double t_end = ends[d], decay = -expm1(-t_end / tau);
+        double exact = 2 * mu_v * a * (t_end * t_end - 2 * tau * t_end + 2 * tau * tau * decay);
+        double linear = 2 * mu_v * a * (t_end - tau * decay);
+        int steps = (int)lround(t_end / dts[d]);
+        double rel = fabs(ramp_stress(&law, dts[d], steps, a, 1, 1) - linear) / linear;
+        fprintf(stderr, "  dt %g tau, rate a t, order 2: error %.3g\n", dts[d] / tau, rel);
+        assert_true(rel < (d == 0 ? 1e-12 : 1e-5));
+        for (int order = 1; order <= 2; order++) {
+            double err[2];
+            for (int h = 0; h < 2; h++) {
+                double dt = dts[d] / (1 << h);
+                err[h] =
+                    fabs(ramp_stress(&law, dt, (int)lround(t_end / dt), a, 2, order == 2) - exact) /
+                    exact;
+            }
+            double observed = log2(err[0] / err[1]);
+            fprintf(stderr, "  dt %g tau, order %d: errors %.3g %.3g, observed %.2f\n",
+                    dts[d] / tau, order, err[0], err[1], observed);
+            if (d == 0)
+                assert_true(fabs(observed - order) < 0.15);
+            else
+                assert_true(observed > 1.85);
+        }
+    }
     av_quad_free(q);
 }
 
@@ -258,14 +335,14 @@ static void test_trial_pure_commit_consistent(void **state) {
         av_point p, c;
         assert_int_equal(av_law_init(&law, &layer, q), AV_OK);
         assert_int_equal(av_point_init(&law, &p), AV_OK);
-        av_point_commit(&law, &p, 1e-5, 3e-5, 50);
+        av_point_commit(&law, &p, 1e-5, 3e-5, 50, 0);
         assert_int_equal(av_point_copy(&law, &c, &p), AV_OK);
         double s1[2], s2[2], tan[2][2];
         av_point_trial(&law, &p, 2e-5, -1e-5, 20, s1, tan);
         av_point_trial(&law, &p, 2e-5, -1e-5, 20, s2, NULL);
         assert_true(s1[0] == s2[0] && s1[1] == s2[1]);
         assert_true(p.sigma12_pa == c.sigma12_pa && p.hist13 == c.hist13);
-        av_point_commit(&law, &c, 2e-5, -1e-5, 20);
+        av_point_commit(&law, &c, 2e-5, -1e-5, 20, 0);
         assert_true(c.sigma12_pa == s1[0] && c.sigma13_pa == s1[1]);
         assert_true(tan[0][1] == tan[1][0] && tan[0][0] > 0 && tan[1][1] > 0);
         av_point_release(&c);
@@ -298,6 +375,7 @@ int main(void) {
         cmocka_unit_test(test_intact_linear_point_has_no_directions),
         cmocka_unit_test(test_elastic_anisotropic_matches_a),
         cmocka_unit_test(test_viscous_limit_and_relaxation),
+        cmocka_unit_test(test_linear_rate_second_order),
         cmocka_unit_test(test_trial_pure_commit_consistent),
         cmocka_unit_test(test_law_init_rejects),
     };

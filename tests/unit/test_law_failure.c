@@ -96,7 +96,7 @@ static void compare_along_path(double alpha, double eta, double sf) {
         int nb = av_point_break(&law, &p, d12, d13, dt);
         assert_true(nb >= 0);
         total_broken += nb;
-        av_point_commit(&law, &p, d12, d13, dt);
+        av_point_commit(&law, &p, d12, d13, dt, 0);
         int broken_here = 0;
         for (int i = 0; i < q->n; i++) {
             int on = p.lambda ? p.lambda[i] : 1;
@@ -169,7 +169,7 @@ static void test_all_bonds_broken_gives_zero(void **state) {
         const double d13[3] = {1e-3, -3e-3, 5e-3};
         for (int s = 0; s < 3; s++) {
             assert_true(av_point_break(&law, &p, 1e-4, d13[s], 1.0) >= 0);
-            av_point_commit(&law, &p, 1e-4, d13[s], 1.0);
+            av_point_commit(&law, &p, 1e-4, d13[s], 1.0, 0);
         }
         assert_true(p.phi == 0.0);
         double sigma[2], tan[2][2];
@@ -177,7 +177,7 @@ static void test_all_bonds_broken_gives_zero(void **state) {
         assert_true(sigma[0] == 0.0 && sigma[1] == 0.0);
         assert_true(tan[0][0] == 0.0 && tan[0][1] == 0.0 && tan[1][1] == 0.0);
         assert_int_equal(av_point_break(&law, &p, 1e-3, 1e-3, 1.0), 0);
-        av_point_commit(&law, &p, 1e-3, 1e-3, 1.0);
+        av_point_commit(&law, &p, 1e-3, 1e-3, 1.0, 0);
         assert_true(p.sigma12_pa == 0.0 && p.sigma13_pa == 0.0);
         assert_true(av_law_ch(&law, &p) == 0.0);
         av_point_release(&p);

@@ -81,7 +81,7 @@ static double backward_euler_sigma13(const av_law *law, int steps) {
     double dt = T_END / steps;
     for (int s = 0; s < steps; s++) {
         double d13 = (s + 1) * dt <= T_RAMP ? RATE * dt : 0.0;
-        av_point_commit(law, &p, 0, d13, dt);
+        av_point_commit(law, &p, 0, d13, dt, 0);
     }
     double s13 = p.sigma13_pa;
     av_point_release(&p);
@@ -132,7 +132,7 @@ static void test_stable_for_any_step(void **state) {
             av_point_trial(&law, &p, 0, d13, dt, sigma, tan);
             assert_true(isfinite(sigma[0]) && isfinite(sigma[1]) && isfinite(tan[1][1]));
             assert_true(tan[1][1] >= 0 && tan[1][1] <= elastic * (1 + 1e-12));
-            av_point_commit(&law, &p, 0, d13, dt);
+            av_point_commit(&law, &p, 0, d13, dt, 0);
             strain += d13;
             double bound = elastic * (s < 10 ? 1e-4 : 3e-4) * (1 + 1e-9);
             assert_true(fabs(p.sigma13_pa) <= bound);
@@ -165,7 +165,7 @@ static void test_other_exponents_satisfy_step_equation(void **state) {
                 double d13 = d13s[step], dt = dts[(d + step) % 3];
                 for (int i = 0; i < q->n; i++)
                     s0[i] = p.sig[i];
-                av_point_commit(&law, &p, 0, d13, dt);
+                av_point_commit(&law, &p, 0, d13, dt, 0);
                 for (int i = 0; i < q->n; i++) {
                     const double *n = q->dir[i];
                     double de = law.beta0 * 2 * n[0] * n[2] * d13, s = p.sig[i];
@@ -196,7 +196,7 @@ static void test_tangent_is_derivative(void **state) {
         av_point p;
         assert_int_equal(av_law_init(&law, &layer, q), AV_OK);
         assert_int_equal(av_point_init(&law, &p), AV_OK);
-        av_point_commit(&law, &p, 3e-5, 8e-5, 40);
+        av_point_commit(&law, &p, 3e-5, 8e-5, 40, 0);
         const double d[2] = {-1e-5, 4e-5}, dt = 30, h = 1e-9;
         double sigma[2], tan[2][2];
         av_point_trial(&law, &p, d[0], d[1], dt, sigma, tan);

@@ -48,7 +48,7 @@ typedef struct fixed_outcome {
     int designs, unstable, failed;
     long iterations;
 } fixed_outcome;
-static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 43318L}, {200, 18, 2, 103192L}};
+static const fixed_outcome fixed_outcomes[] = {{50, 4, 1, 43325L}, {200, 18, 2, 103012L}};
 
 /* --- the generator --- */
 
