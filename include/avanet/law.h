@@ -118,9 +118,9 @@ int av_point_copy(const av_law *law, av_point *dst, const av_point *src);
  * a macro strain increment (d12, d13) over the step, with p's bonds as they are (no new
  * failure). The increment is spread evenly over the step, or, for linear bonds whose
  * point has the rate of a previous creep step, at a rate linear in time through that
- * step's mean rate and this one's (second order in dt). Writes the stress (Pa) and, when tangent is
- * not NULL, the tangent d sigma_1i / d eps_1j (Pa per unit strain, 2x2, rows 12 and 13). Pure. dt_s
- * >= 0; dt_s = 0 is an instantaneous (elastic) strain jump.
+ * step's mean rate and this one's (second order in dt). Writes the stress (Pa) and, when
+ * tangent is not NULL, the tangent d sigma_1i / d eps_1j (Pa per unit strain, 2x2, rows
+ * 12 and 13). Pure. dt_s >= 0; dt_s = 0 is an instantaneous (elastic) strain jump.
  */
 void av_point_trial(const av_law *law, const av_point *p, double d12, double d13, double dt_s,
                     double sigma_pa[2], double tangent[2][2]);
