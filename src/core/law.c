@@ -120,13 +120,13 @@ static void maxwell_factors(const av_law *law, double dt_s, double *decay, doubl
     *gain = x < 1e-8 ? 1.0 - 0.5 * x : x > 40.0 ? 1.0 / x : -expm1(-x) / x;
 }
 
-/* G(x) of the header, 0 for x <= 0 (elastic bonds, a strain jump); its series below
- * x = 1e-4, where the closed form cancels (x/12 against 1/2). */
-static double ramp_factor(double x) {
+/* G(x) of the header from the step's Maxwell factors: with 1 - e^{-x} = x gain,
+ * G = gain / 2 - (gain - decay) / x; 0 for x <= 0 (elastic bonds, a strain jump); its
+ * series below x = 1e-4, where the closed form cancels (x/12 against 1/2). */
+static double ramp_factor(double x, double decay, double gain) {
     if (!(x > 0)) return 0.0;
     if (x < 1e-4) return x / 12.0 - x * x / 24.0;
-    double one_minus = -expm1(-x), tail = x > 746.0 ? 0.0 : x * exp(-x);
-    return one_minus / (2.0 * x) - (one_minus - tail) / (x * x);
+    return 0.5 * gain - (gain - decay) / x;
 }
 
 void av_linear_history(const av_law *law, const av_point *p, double d12, double d13, double dt_s,
@@ -134,7 +134,7 @@ void av_linear_history(const av_law *law, const av_point *p, double d12, double 
     double decay, gain, c = 0.0;
     maxwell_factors(law, dt_s, &decay, &gain);
     if (p->has_rate && dt_s > 0.0)
-        c = 2.0 * ramp_factor(dt_s / law->tau_s) / (1.0 + p->rate_dt_s / dt_s);
+        c = 2.0 * ramp_factor(dt_s / law->tau_s, decay, gain) / (1.0 + p->rate_dt_s / dt_s);
     double loc = law->beta0 * p->phi;
     h[0] = decay * p->hist12 + (gain + c) * loc * d12 - c * dt_s * p->rate12;
     h[1] = decay * p->hist13 + (gain + c) * loc * d13 - c * dt_s * p->rate13;
