@@ -11,16 +11,15 @@ of the run, which a shared machine disturbs less than the wall clock), so that s
 large runs weigh alike. The estimate is promised within a factor on every run, so the fit
 minimises the largest factor between estimate and measured time over the runs (a linear
 program on 1 - t <= ratio <= 1 + 1.5 t), not the sum of squares, which let the odd run
-stray past the factor to bring many closer. A run under
-0.3 s of CPU is timed three times and its median kept: at 0.02 s a run's CPU time varies
-by a quarter between two measurements. Prints the coefficients as
-include/avanet/design.h's #defines, and a table of estimate over measured time for every
-run, with the machine's load; writes the runs to bench/cost_runs.json (two passes over
-the runs for a fit, each held to the factor, so that one pass's noise does not set a
-coefficient; one pass for --price). --reuse fits again
+stray past the factor to bring many closer. A run under 0.3 s of CPU is timed three times
+and its median kept: at 0.02 s a run's CPU time varies by a quarter between two
+measurements. Prints the coefficients as include/avanet/design.h's #defines, and a table
+of estimate over measured time for every run, with the machine's load; writes the runs to
+bench/cost_runs.json (two passes over the runs for a fit, each held to the factor, so that
+one pass's noise does not set a coefficient; one pass for --price). --reuse fits again
 from that file without running; --price does not fit but prices the runs with the
-coefficients include/avanet/design.h holds (`make bench-cost-price`: the check of a fit
-on runs it was not fitted to).
+estimate the build itself makes (cost_terms' estimate_s, design.h's coefficients):
+`make bench-cost-price`, the check of a fit on runs it was not fitted to.
 """
 import glob
 import json
@@ -59,16 +58,6 @@ def minimax(a, y):
     if res.status != 0:
         raise SystemExit(f"cost fit: {res.message}")
     return res.x[:k] / scale, res.x[k]
-
-
-def coefficients_of_design_h():
-    src = open(os.path.join(os.path.dirname(__file__), "..", "include", "avanet",
-                            "design.h")).read()
-    out = []
-    for n in NAMES:
-        tag = f"#define AV_COST_{n}_S "
-        out.append(float(src.split(tag, 1)[1].split()[0]))
-    return np.array(out)
 
 
 def designs():
@@ -129,7 +118,8 @@ def measure(binary, terms_bin):
         if t.returncode != 0:
             print(f"skip {name}: {t.stderr.strip()[:120]}", file=sys.stderr)
             continue
-        terms = json.loads(t.stdout)["terms"]
+        counted = json.loads(t.stdout)
+        terms = counted["terms"]
         r, wall, _ = rows.run(binary, d)
         cpu = [rows.run.cpu_s]
         if cpu[0] < SHORT_S:
@@ -137,8 +127,8 @@ def measure(binary, terms_bin):
                 rows.run(binary, d)
                 cpu.append(rows.run.cpu_s)
         os.unlink(path)
-        records.append({"name": name, "terms": terms, "cpu_s": float(np.median(cpu)),
-                        "wall_s": wall, "status": r["status"]})
+        records.append({"name": name, "terms": terms, "estimate_s": counted["estimate_s"],
+                        "cpu_s": float(np.median(cpu)), "wall_s": wall, "status": r["status"]})
         print(f"{name}: {rows.run.cpu_s:.2f} s CPU {r['status']}", file=sys.stderr, flush=True)
     return records
 
@@ -162,7 +152,8 @@ def main():
     # at once (status failed), a diverging one at any time
     fit = np.array([r["status"] == "ok" for r in records])
     if "--price" in sys.argv:
-        coef = coefficients_of_design_h()
+        # the build's own estimate, with the coefficients design.h compiled into it
+        est = np.array([r["estimate_s"] for r in records])
         print(f"runs priced with design.h's coefficients {time.strftime('%Y-%m-%d')}, "
               f"load average {os.getloadavg()[0]:.2f}")
     else:
@@ -174,7 +165,7 @@ def main():
               f"{1 - worst:.2f} to {1 + 1.5 * worst:.2f} of the measured times\n")
         for n, c in zip(NAMES, coef):
             print(f"#define AV_COST_{n}_S {c:.3g}")
-    est = a @ coef
+        est = a @ coef
     print("\n| run | status | cpu_s | estimate_s | ratio |\n|---|---|---|---|---|")
     for r, e in zip(records, est):
         print(f"| {r['name']} | {r['status']} | {r['cpu_s']:.3f} | {e:.3f} | {e / r['cpu_s']:.2f} |")
