@@ -6,3 +6,12 @@
 .PHONY: bench-accuracy
 bench-accuracy: $(BIN)
 	/usr/bin/python3 bench/accuracy.py $(BIN) --out bench --web web/accuracy.json
+
+# `make bench-bias`: what the net forces' remaining error is made of (the grid's alignment
+# under the net, or a bias), and the finest cell condition (47) allows (bench/bias.py, about
+# two minutes), into bench/bias.md; docs/accuracy.md reads it.
+.PHONY: bench-bias
+bench-bias: $(BIN)
+	/usr/bin/python3 bench/bias.py $(BIN) > bench/bias.md.tmp && mv bench/bias.md.tmp bench/bias.md
+
+bench: bench-bias

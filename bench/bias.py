@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""What the net forces' remaining error is made of: the grid's alignment or a bias.
+
+Four measurements on the reference scenes (docs/accuracy.md, "Alignment, bias and the
+finest cell"), each a run at draft's knobs with one change:
+
+1. Alignment. cases/reference/deep_row (periodic, so a shift across the slope changes
+   nothing but where the cells fall under the net) with the whole structure moved across
+   the slope by k / n of a cell, at 0.1, 0.05 and 0.025 m cells. The spread over the shifts
+   is the alignment's part of the error, the shift-mean's distance from the converged value
+   the bias.
+2. The contact front. The same row with a sag of 0.02 m instead of 0.3 m: the snow meets
+   the whole net in the first steps instead of creeping into its bulge over the day.
+3. Coverage. The same row with 0.3 m contact sections (wider than the 0.21 m mesh, so the
+   sections overlap and cover the net): no gaps between sections, no snow through the mesh.
+4. The finest cell. cases/reference/symmetric's largest anchor force from 0.05 m down to
+   the finest cell condition (47) allows (the RVE radius, about 0.0096 m there).
+
+Writes Markdown to stdout (`make bench-bias` writes bench/bias.md), with the date, the
+machine's load and the solver's version.
+
+usage: bias.py BINARY
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+DEEP = "cases/reference/deep_row.json"
+SYMMETRIC = "cases/reference/symmetric.json"
+FIGS = [("structure_force_n", "F"), ("max_wire_tension_n", "T"), ("max_anchor_force_n", "A"),
+        ("max_pole_force_n", "P")]
+
+
+def run(binary, design, cell, **sim):
+    d = json.loads(json.dumps(design))
+    d["simulation"].update({"accuracy": "draft", "cell_m": cell, "error_estimate": False,
+                            "output_every_s": d["simulation"]["duration_s"]}, **sim)
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
+        json.dump(d, fh)
+        path = fh.name
+    try:
+        out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True, text=True)
+    finally:
+        os.unlink(path)
+    r = json.loads(out.stdout)
+    if r.get("status") != "ok":
+        raise SystemExit(f"{cell} m: status {r.get('status')}: {r.get('messages')}")
+    return r["summary"]
+
+
+def shifted(design, dx):
+    d = json.loads(json.dumps(design))
+    for p in d["structure"]["poles"]:
+        p["x2_m"] += dx
+    return d
+
+
+def fmt(x):
+    return f"{x:,.0f}".replace(",", " ")
+
+
+def alignment(binary, deep):
+    print("## 1. Alignment against bias (deep_row, structure moved across the slope)\n")
+    print("| cell | shifts | T min / mean / max (N) | spread | A min / mean / max (N) | spread "
+          "| F mean (N) |")
+    print("|---|---|---|---|---|---|---|")
+    means = []
+    for cell, n in ((0.1, 5), (0.05, 4), (0.025, 2)):
+        rs = [run(binary, shifted(deep, cell * k / n), cell) for k in range(n)]
+        t = [r["max_wire_tension_n"] for r in rs]
+        a = [r["max_anchor_force_n"] for r in rs]
+        f = sum(r["structure_force_n"] for r in rs) / n
+        tm, am = sum(t) / n, sum(a) / n
+        means.append((cell, tm, am, f))
+        print(f"| {cell} m | {n} | {fmt(min(t))} / {fmt(tm)} / {fmt(max(t))} | "
+              f"{(max(t) - min(t)) / tm:.2%} | {fmt(min(a))} / {fmt(am)} / {fmt(max(a))} | "
+              f"{(max(a) - min(a)) / am:.2%} | {fmt(f)} |")
+    (_, t1, a1, _), (_, t2, a2, _), (_, t3, a3, _) = means
+    print(f"\nShift-mean steps from 0.1 to 0.05 to 0.025 m: T {fmt(t2 - t1)} then "
+          f"{fmt(t3 - t2)} N, A {fmt(a2 - a1)} then {fmt(a3 - a2)} N.\n")
+
+
+def variants(binary, deep):
+    print("## 2, 3. The contact front and the coverage (deep_row)\n")
+    print("| scene | cell | F (N) | T (N) | A (N) | P (N) |")
+    print("|---|---|---|---|---|---|")
+    sag = json.loads(json.dumps(deep))
+    sag["structure"]["net"]["sag_m"] = 0.02
+    wide = json.loads(json.dumps(deep))
+    wide["structure"]["net"]["contact_size_m"] = 0.3
+    for name, d in (("as given (sag 0.3 m, sections 0.1 m)", deep), ("sag 0.02 m", sag),
+                    ("sections 0.3 m", wide)):
+        for cell in (0.1, 0.05, 0.025):
+            s = run(binary, d, cell)
+            print(f"| {name} | {cell} m | " + " | ".join(fmt(s[k]) for k, _ in FIGS) + " |")
+    print()
+
+
+def finest(binary, sym):
+    print("## 4. Down to the finest cell condition (47) allows (symmetric)\n")
+    print("| cell | A (N) | P (N) | F (N) |")
+    print("|---|---|---|---|")
+    for cell in (0.05, 0.04, 0.03, 0.025, 0.02, 0.016, 0.0125, 0.01):
+        s = run(binary, sym, cell)
+        print(f"| {cell} m | {s['max_anchor_force_n']:.1f} | {s['max_pole_force_n']:.1f} | "
+              f"{s['structure_force_n']:.1f} |")
+    print()
+
+
+def main(argv):
+    binary = argv[1]
+    version = subprocess.run([binary, "version"], capture_output=True, text=True).stdout.strip()
+    load = os.getloadavg()
+    t0 = time.time()
+    print("# Net forces: alignment, bias and the finest cell\n")
+    print(f"Generated by `make bench-bias` (bench/bias.py) on {time.strftime('%Y-%m-%d')}, "
+          f"{version}, load average {load[0]:.2f} at the start. Every run at draft's knobs "
+          "(3600 s, quadrature and tolerance of draft) but the cell size; T largest wire "
+          "tension, A largest anchor force, F structure force, P largest pole force. "
+          "docs/accuracy.md reads the figures.\n")
+    deep = json.load(open(DEEP))
+    alignment(binary, deep)
+    variants(binary, deep)
+    finest(binary, json.load(open(SYMMETRIC)))
+    print(f"({time.time() - t0:.0f} s.)")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
