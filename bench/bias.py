@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What the net forces' remaining error is made of: the grid's alignment or a bias.
 
-Four measurements on the reference scenes (docs/accuracy.md, "Alignment, bias and the
+Five measurements on the reference scenes (docs/accuracy.md, "Alignment, bias and the
 finest cell"), each a run at draft's knobs with one change:
 
 1. Alignment. cases/reference/deep_row (periodic, so a shift across the slope changes
@@ -15,6 +15,8 @@ finest cell"), each a run at draft's knobs with one change:
    sections overlap and cover the net): no gaps between sections, no snow through the mesh.
 4. The finest cell. cases/reference/symmetric's largest anchor force from 0.05 m down to
    the finest cell condition (47) allows (the RVE radius, about 0.0096 m there).
+5. The contact set. How many of deep_row's cells stand on the net at the end of the run,
+   rebuilt from the result (the snow's displacement against the node holding each cell).
 
 Writes Markdown to stdout (`make bench-bias` writes bench/bias.md), with the date, the
 machine's load and the solver's version.
@@ -99,6 +101,64 @@ def variants(binary, deep):
     print()
 
 
+def touching(result, design):
+    """Cells whose front stands on the free node whose section holds their centre (gap
+    under 1e-6 m), rebuilt from the result: the snow's displacement and the net's nodes."""
+    length = design["snowpack"]["length_m"]
+    half = 0.5 * design["structure"]["net"]["contact_size_m"]
+    net, snow = result["net"], result["snow"]
+    nodes, fixed, period = net["nodes_m"], set(net["fixed"]), net.get("period_m") or 0.0
+    x2s, x3s, u = snow["x2_m"], snow["x3_m"], snow["displacement_m"]
+    w = x2s[1] - x2s[0] if len(x2s) > 1 else design["snowpack"]["width_m"]
+    count, area = 0, 0.0
+    for i, x2 in enumerate(x2s):
+        for k, x3 in enumerate(x3s):
+            best = None
+            for j, p in enumerate(nodes):
+                dx = p[1] - x2
+                if period:
+                    dx -= period * round(dx / period)
+                if abs(dx) <= half + 1e-9 and abs(p[2] - x3) <= half + 1e-9:
+                    dd = dx * dx + (p[2] - x3) ** 2
+                    if best is None or dd < best[0]:
+                        best = (dd, j)
+            if best is None or best[1] in fixed:
+                continue
+            if abs(nodes[best[1]][0] - (length + u[i][k])) < 1e-6:
+                k1 = k + 1 if k + 1 < len(x3s) else k - 1
+                count += 1
+                area += w * abs(x3s[k1] - x3)
+    return count, area
+
+
+def contact(binary, deep):
+    print("## 5. Where the snow stands on the net (deep_row, at the end of the run)\n")
+    print("Cells whose front stands on a free node (gap under 1e-6 m), rebuilt from the "
+          "result; every other cell under a section is still upstream of its node.\n")
+    print("| cell | nodes in the snow (their sections) | cells in contact | their area (m2) "
+          "| T (N) |")
+    print("|---|---|---|---|---|")
+    half = 0.5 * deep["structure"]["net"]["contact_size_m"]
+    for cell in (0.1, 0.05, 0.025):
+        d = json.loads(json.dumps(deep))
+        d["simulation"].update({"accuracy": "draft", "cell_m": cell, "error_estimate": False})
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
+            json.dump(d, fh)
+            path = fh.name
+        try:
+            out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True,
+                                 text=True)
+        finally:
+            os.unlink(path)
+        r = json.loads(out.stdout)
+        depth = sum(layer["thickness_m"] for layer in deep["snowpack"]["layers"])
+        under = sum(1 for p in r["net"]["nodes_m"] if 0.0 <= p[2] <= depth)
+        n, a = touching(r, d)
+        print(f"| {cell} m | {under} ({under * (2 * half) ** 2:.2f} m2) | {n} | {a:.3f} | "
+              f"{fmt(r['summary']['max_wire_tension_n'])} |")
+    print()
+
+
 def finest(binary, sym):
     print("## 4. Down to the finest cell condition (47) allows (symmetric)\n")
     print("| cell | A (N) | P (N) | F (N) |")
@@ -125,6 +185,7 @@ def main(argv):
     alignment(binary, deep)
     variants(binary, deep)
     finest(binary, json.load(open(SYMMETRIC)))
+    contact(binary, deep)
     print(f"({time.time() - t0:.0f} s.)")
 
 
