@@ -20,7 +20,8 @@ import tempfile
 FIGURES = ["structure_force_n", "max_wire_tension_n", "max_anchor_force_n", "max_pole_force_n",
            "max_deflection_m"]
 DEFAULT_SCENES = ["cases/reference/poles_only.json", "cases/reference/symmetric.json",
-                  "cases/reference/two_span.json", "cases/example.json",
+                  "cases/reference/two_span.json", "cases/reference/deep_row.json",
+                  "cases/reference/free_row.json", "cases/example.json",
                   "bench/scenes/periodic_row_2x4m_deep.json"]
 PRESET_KNOBS = {"draft": (0.1, 3600.0), "standard": (0.05, 1800.0), "fine": (0.0125, 900.0)}
 
