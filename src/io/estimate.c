@@ -6,6 +6,12 @@
  *
  *     f_h - f = (f_rh - f_h) / (r^p - 1),  so  relative = |f_h - f_rh| / ((r^p - 1) |f_h|).
  *
+ * The structure force is the sum of the poles' load and the fixed points' downslope load,
+ * and |f_h - f_rh| is there the sum of the two parts' changes (at least the sum's own): on
+ * cases/reference/deep_row at standard the sum was 98 840 N at 0.1 m and 98 935 N at 0.05 m
+ * (an estimate of 0.1 %), while its true error is 1.4 % (100 245 N at 0.025 m); its parts
+ * moved by -0.8 % and +1.4 %, an estimate of 1.1 %.
+ *
  * The order is assumed, p = 1 (ESTIMATE_ORDER), not observed: a third, coarser solve (4 h)
  * would observe it, but on the reference scenes that level is not yet in the asymptotic
  * range (a 0.2 m cell is wider than a 0.15 m pole or anchor section) and the order it
@@ -97,6 +103,23 @@ const av_hooks *av_share_hooks(av_share *sh, const av_hooks *outer, double share
     return &sh->hooks;
 }
 
+/* The structure force is a sum: the poles' own load and the fixed points' downslope load
+ * (poles[].force_n, fixed_points[].force_n[0]). Two levels whose parts move apart can agree
+ * on the sum by chance, and that agreement says nothing of the error; the bound on a sum's
+ * change is the sum of its parts' changes. */
+static double structure_change(const av_result *a, const av_result *b) {
+    double d[2] = {0.0, 0.0};
+    for (int i = 0; i < a->n_poles && a->poles; i++)
+        d[0] += a->poles[i].force_n;
+    for (int i = 0; i < b->n_poles && b->poles; i++)
+        d[0] -= b->poles[i].force_n;
+    for (int i = 0; i < a->n_fixed_points && a->fixed_points; i++)
+        d[1] += a->fixed_points[i].force_n[0];
+    for (int i = 0; i < b->n_fixed_points && b->fixed_points; i++)
+        d[1] -= b->fixed_points[i].force_n[0];
+    return fabs(d[0]) + fabs(d[1]);
+}
+
 int av_estimate_errors(const av_scene *s, const av_result *r, const av_hooks *hooks,
                        av_estimate *est, char *why, size_t why_len) {
     static const char *const status_names[] = {"ok", "unstable", "failed"};
@@ -147,8 +170,11 @@ int av_estimate_errors(const av_scene *s, const av_result *r, const av_hooks *ho
     av_result_headlines(r, fh);
     av_result_headlines(&cr, f2h);
     double scale = pow(est->ratio, est->order) - 1.0;
-    for (int i = 0; i < AV_HEADLINES; i++)
-        if (fabs(fh[i]) > 0.0) est->relative[i] = fabs(fh[i] - f2h[i]) / (scale * fabs(fh[i]));
+    for (int i = 0; i < AV_HEADLINES; i++) {
+        double change = fabs(fh[i] - f2h[i]);
+        if (i == AV_FIG_STRUCTURE_FORCE) change = fmax(change, structure_change(r, &cr));
+        if (fabs(fh[i]) > 0.0) est->relative[i] = change / (scale * fabs(fh[i]));
+    }
     est->ok = 1;
     av_result_release(&cr);
     return AV_OK;

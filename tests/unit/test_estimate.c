@@ -103,6 +103,19 @@ static void figures_of(const cJSON *result, double f[AV_HEADLINES]) {
         f[i] = num(sum, av_headline_names[i]);
 }
 
+/* The structure force's two parts in a result: the poles' load, the fixed points'
+ * downslope load. */
+static void structure_parts(const cJSON *result, double part[2]) {
+    const cJSON *p, *poles = cJSON_GetObjectItemCaseSensitive(result, "poles");
+    const cJSON *fixed = cJSON_GetObjectItemCaseSensitive(result, "fixed_points");
+    part[0] = part[1] = 0.0;
+    cJSON_ArrayForEach(p, poles) part[0] += num(p, "force_n");
+    cJSON_ArrayForEach(p, fixed) {
+        part[1] +=
+            cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(p, "force_n"), 0)->valuedouble;
+    }
+}
+
 /* numerics.error_estimate of a result. */
 static const cJSON *estimate_of(const cJSON *result) {
     return cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(result, "numerics"),
@@ -124,7 +137,9 @@ static cJSON *at(const cJSON *d, const char *accuracy, double cell_m, double ste
  * last bit), and each relative error is |f_h - f_2h| / |f_h| (order 1) with f_2h from the
  * same design run at 0.1 m and 3600 s, the companion's knobs: to 1e-9 of f_2h, not to the
  * last bit, since the companion iterates its first step from the run's net (the same
- * equilibrium, reached by other iterations; measured 2e-14). */
+ * equilibrium, reached by other iterations; measured 2e-14). For the structure force the
+ * change is that of its two parts, summed: here the poles' and the fixed points' loads move
+ * apart, so it exceeds the sum's own change (8.8e-3 against 5.3e-3). */
 static void test_companion_is_the_coarser_run(void **state) {
     (void)state;
     cJSON *d = load("cases/reference/two_span.json");
@@ -154,6 +169,15 @@ static void test_companion_is_the_coarser_run(void **state) {
         assert_true(num(f, "order") == 1.0);
         assert_true(cJSON_IsFalse(cJSON_GetObjectItemCaseSensitive(f, "observed")));
         double expect = fabs(fh[i] - f2h[i]) / fh[i];
+        if (i == AV_FIG_STRUCTURE_FORCE) {
+            double p[2], p2[2];
+            structure_parts(with, p);
+            structure_parts(coarse, p2);
+            assert_true(fabs(p[0] + p[1] - fh[i]) <= 1e-9 * fh[i]);
+            double parts = (fabs(p[0] - p2[0]) + fabs(p[1] - p2[1])) / fh[i];
+            assert_true(parts > 1.5 * expect);
+            expect = parts;
+        }
         assert_true(fabs(num(f, "relative") - expect) * fh[i] <= 1e-9 * f2h[i]);
     }
     assert_true(cJSON_IsNull(estimate_of(without)));
