@@ -36,10 +36,11 @@ FIGS = [("structure_force_n", "F"), ("max_wire_tension_n", "T"), ("max_anchor_fo
         ("max_pole_force_n", "P")]
 
 
-def run(binary, design, cell, **sim):
+def solve(binary, design, cell):
+    """The whole result of the design at draft's knobs and the given cell size."""
     d = json.loads(json.dumps(design))
     d["simulation"].update({"accuracy": "draft", "cell_m": cell, "error_estimate": False,
-                            "output_every_s": d["simulation"]["duration_s"]}, **sim)
+                            "output_every_s": d["simulation"]["duration_s"]})
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
         json.dump(d, fh)
         path = fh.name
@@ -50,7 +51,11 @@ def run(binary, design, cell, **sim):
     r = json.loads(out.stdout)
     if r.get("status") != "ok":
         raise SystemExit(f"{cell} m: status {r.get('status')}: {r.get('messages')}")
-    return r["summary"]
+    return r
+
+
+def run(binary, design, cell):
+    return solve(binary, design, cell)["summary"]
 
 
 def shifted(design, dx):
@@ -139,21 +144,11 @@ def contact(binary, deep):
           "| T (N) |")
     print("|---|---|---|---|---|")
     half = 0.5 * deep["structure"]["net"]["contact_size_m"]
+    depth = sum(layer["thickness_m"] for layer in deep["snowpack"]["layers"])
     for cell in (0.1, 0.05, 0.025):
-        d = json.loads(json.dumps(deep))
-        d["simulation"].update({"accuracy": "draft", "cell_m": cell, "error_estimate": False})
-        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
-            json.dump(d, fh)
-            path = fh.name
-        try:
-            out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True,
-                                 text=True)
-        finally:
-            os.unlink(path)
-        r = json.loads(out.stdout)
-        depth = sum(layer["thickness_m"] for layer in deep["snowpack"]["layers"])
+        r = solve(binary, deep, cell)
         under = sum(1 for p in r["net"]["nodes_m"] if 0.0 <= p[2] <= depth)
-        n, a = touching(r, d)
+        n, a = touching(r, deep)
         print(f"| {cell} m | {under} ({under * (2 * half) ** 2:.2f} m2) | {n} | {a:.3f} | "
               f"{fmt(r['summary']['max_wire_tension_n'])} |")
     print()
