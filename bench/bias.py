@@ -27,8 +27,10 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 import time
+
+sys.path.insert(0, os.path.dirname(__file__))
+import estimate  # noqa: E402  (its run(): one design, simulation keys overridden)
 
 DEEP = "cases/reference/deep_row.json"
 SYMMETRIC = "cases/reference/symmetric.json"
@@ -38,17 +40,8 @@ FIGS = [("structure_force_n", "F"), ("max_wire_tension_n", "T"), ("max_anchor_fo
 
 def solve(binary, design, cell):
     """The whole result of the design at draft's knobs and the given cell size."""
-    d = json.loads(json.dumps(design))
-    d["simulation"].update({"accuracy": "draft", "cell_m": cell, "error_estimate": False,
-                            "output_every_s": d["simulation"]["duration_s"]})
-    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
-        json.dump(d, fh)
-        path = fh.name
-    try:
-        out = subprocess.run([binary, "run", path, "--quiet"], capture_output=True, text=True)
-    finally:
-        os.unlink(path)
-    r = json.loads(out.stdout)
+    r = estimate.run(binary, design, {"accuracy": "draft", "cell_m": cell,
+                                      "error_estimate": False})
     if r.get("status") != "ok":
         raise SystemExit(f"{cell} m: status {r.get('status')}: {r.get('messages')}")
     return r
